@@ -17,11 +17,14 @@ from lincov.version import __version__  # noqa: E402,F401
 from lincov.spec.diagnostics import SpecError  # noqa: E402
 
 
-def load(path):
-    """Load and validate a mission file; returns a frozen Mission (SI values, spans kept)."""
+def load(path, allow_roots=()):
+    """Load and validate a mission file; returns a frozen Mission (SI values, spans kept).
+
+    Its includes and trajectory files must lie inside its own directory tree or
+    the built-in library, or inside one of ``allow_roots`` (docs/SECURITY.md)."""
     from lincov.spec.load import load as _load
 
-    return _load(path)
+    return _load(path, allow_roots=allow_roots)
 
 BACKENDS = ("numpy", "c", "ada")
 

@@ -11,13 +11,16 @@ import sys
 
 import click
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 from lincov.spec.diagnostics import SpecError
 
 
 def _stdout() -> Console:
-    return Console(file=sys.stdout, highlight=False, soft_wrap=True)
+    # markup off: mission text ("Mission [x]") is shown as written, never read as rich markup
+    return Console(file=sys.stdout, highlight=False, soft_wrap=True, markup=False)
 
 
 def _report(exc: SpecError) -> None:
@@ -69,8 +72,20 @@ class _Group(click.Group):
 
 @click.group(cls=_Group)
 @click.version_option(package_name="lincov")
-def lincov() -> None:
+@click.option("--allow-root", "allow_roots", multiple=True, type=click.Path(file_okay=False),
+              help="a directory outside the mission's own that its includes and trajectory files may read "
+                   "(repeatable; docs/SECURITY.md)")
+@click.pass_context
+def lincov(ctx: click.Context, allow_roots: tuple[str, ...]) -> None:
     """Linear covariance analysis from a mission specification."""
+    ctx.obj = {"allow_roots": tuple(allow_roots)}
+
+
+def allowed_roots() -> tuple[str, ...]:
+    """The ``--allow-root`` directories of this command line."""
+    ctx = click.get_current_context(silent=True)
+    obj = ctx.find_root().obj if ctx is not None else None
+    return tuple((obj or {}).get("allow_roots", ()))
 
 
 def _si(value: float, unit: str) -> str:
@@ -78,7 +93,7 @@ def _si(value: float, unit: str) -> str:
 
 
 def _print_summary(console: Console, mission) -> None:
-    console.print(f"[bold]{mission.name}[/bold]  ({mission.source})")
+    console.print(Text(mission.name, style="bold") + Text(f"  ({mission.source})"))
     if mission.description:
         console.print(mission.description)
     bodies = Table(title="Bodies")
@@ -118,7 +133,7 @@ def _load(path):
     from lincov.spec.load import load
 
     try:
-        return load(path)
+        return load(path, allow_roots=allowed_roots())
     except SpecError as exc:
         _report(exc)
         sys.exit(1)
@@ -218,6 +233,12 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
     import lincov
     from lincov.engine import NumericalError
     m = _load(mission)
+    from lincov.analysis.checks import check_outputs
+
+    problems = check_outputs(m)  # before the simulation: a bad output must not cost a run
+    if problems:
+        _report(SpecError(problems))
+        sys.exit(1)
     problem = _formulate(m)
     if backend is None:
         backend = lincov.default_backend()
@@ -226,7 +247,8 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
     from lincov.codegen import BackendError
 
     console = _stdout()
-    with Progress(TextColumn(f"[bold]{problem.name}[/bold] ({backend})"), BarColumn(),
+    title = escape(problem.name).replace("{", "{{").replace("}", "}}")  # markup and format text, shown as is
+    with Progress(TextColumn(f"[bold]{title}[/bold] ({backend})"), BarColumn(),
                   TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(), TimeRemainingColumn(),
                   console=Console(file=sys.stderr), transient=True) as bar:
         task = bar.add_task("run", total=1.0)
@@ -243,8 +265,13 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
             sys.exit(1)
     from lincov.analysis.outputs import OutputsError, covariance_tables, write_outputs
 
+    from lincov.results.atomic import RunManifest, clean_stale
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    clean_stale(out)
+    manifest = RunManifest(out, mission=m.name, backend=backend)
+    manifest.begin()  # the directory is incomplete until finish() below
     written = [result.to_netcdf(out / "results.nc")]
     failed = []
     try:
@@ -255,7 +282,8 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
     for text in covariance_tables(problem, result):
         console.print(text, highlight=False)
     console.print(_sigma_table(result, problem))
-    console.print("wrote " + ", ".join(str(p) for p in written))
+    manifest.finish(written, complete=not failed, reason="; ".join(failed))
+    console.print("wrote " + ", ".join(str(p) for p in written) + f" ({manifest.path.name} lists them)")
     if failed:
         for f in failed:
             click.echo(f"lincov: output not written: {f}", err=True)

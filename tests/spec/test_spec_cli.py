@@ -60,7 +60,7 @@ def test_internal_error_is_one_line(monkeypatch):
 
     load_module = sys.modules["lincov.spec.load"]
 
-    def broken(path):
+    def broken(path, **kwargs):
         raise RuntimeError("boom")
 
     monkeypatch.setattr(load_module, "load", broken)

@@ -27,6 +27,8 @@ import xarray as xr
 
 from lincov.engine.recursion import propagate_sources, record
 from lincov.model.problem import Problem
+from lincov.analysis.plots import save_figure
+from lincov.results.atomic import atomic_path
 
 
 def as_problem(path_or_problem) -> Problem:
@@ -45,9 +47,8 @@ def write_netcdf(ds: xr.Dataset, path) -> Path:
     """Write a study's dataset to NetCDF-4 (h5netcdf) atomically: a hidden
     temporary file beside ``path``, then renamed over it."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    ds.to_netcdf(tmp, engine="h5netcdf")
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")
     return path
 
 
@@ -282,5 +283,5 @@ def stacked_plot(b: Budget, paths: list[str], path=None, top: int = 7):
         ax.legend(loc="upper left", fontsize="x-small", ncol=2)
     axes[-1].set_xlabel("time (min)" if minutes else "time (s)")
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110)
     return fig

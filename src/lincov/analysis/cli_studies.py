@@ -26,7 +26,7 @@ def _console():
 
     # not a terminal (a pipe, a log): wide enough that tables do not wrap their headers
     width = None if sys.stdout.isatty() else 200
-    return Console(file=sys.stdout, highlight=False, soft_wrap=True, width=width)
+    return Console(file=sys.stdout, highlight=False, soft_wrap=True, width=width, markup=False)  # mission text as written
 
 
 def _problem(mission: str):
@@ -35,7 +35,8 @@ def _problem(mission: str):
     from lincov.spec.diagnostics import SpecError
 
     try:
-        m = lincov.load(mission)
+        obj = click.get_current_context().find_root().obj or {}
+        m = lincov.load(mission, allow_roots=obj.get("allow_roots", ()))
         return m, lincov.formulate(m)
     except SpecError as exc:
         for d in exc.diagnostics:

@@ -48,6 +48,7 @@ import xarray as xr
 from scipy import special
 
 from lincov.analysis.budget import as_problem, write_netcdf
+from lincov.analysis.plots import plain_text, save_figure
 from lincov.engine.recursion import Recording, record, transitions
 from lincov.model.problem import Problem
 
@@ -357,7 +358,7 @@ def plot_sigmas(mc: MonteCarlo, path=None, groups: list[str] | None = None, max_
         ax.grid(True, alpha=0.4)
         ax.legend(loc="best", fontsize="x-small", ncol=2)
     axes[-1].set_xlabel("time (min)" if mc.time[-1] > 600 else "time (s)")
-    fig.suptitle(f"{mc.mission}: Monte Carlo ({mc.runs} runs, {mc.mode}) against the covariance")
+    fig.suptitle(f"{plain_text(mc.mission)}: Monte Carlo ({mc.runs} runs, {mc.mode}) against the covariance")
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110)
     return fig

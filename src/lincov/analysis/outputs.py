@@ -14,6 +14,7 @@ from lincov import expr as X
 from lincov.analysis.expressions import OutputError, evaluate, facts_for  # noqa: F401  (evaluate: re-exported)
 from lincov.analysis.plots import plot, plot_path
 from lincov.analysis.views import browse, covariance_view
+from lincov.results.atomic import OutsidePath, inside, write_text
 from lincov.results.frames import CONTEXT_ATTR, MissionFacts
 from lincov.spec.mission import BrowseView, CovarianceView, Expr, PlotDef, Span
 
@@ -87,7 +88,7 @@ def write_outputs(problem, result, out_dir, mission=None) -> list[Path]:
     for k, o in enumerate(outputs_of(problem), start=1):
         try:
             _write_one(k, o, result, out_dir, unique, written, problem)
-        except OutputError as exc:
+        except (OutputError, OutsidePath) as exc:
             where = f"{o.span}: " if getattr(o, "span", None) is not None and o.span.line else ""
             failures.append(f"{where}error: output {k}: {exc}")
     if failures:
@@ -116,14 +117,10 @@ def _write_one(k, o, result, out_dir: Path, unique, written: list, problem=None)
         written.append(fig.lincov_path)
     elif isinstance(o, CovarianceView):
         name = unique(o.file or f"covariance_{k}.txt")
-        path = out_dir / name
-        tmp = path.with_name(f".{path.name}.tmp")
-        tmp.write_text(covariance_view(o, result))
-        tmp.replace(path)
-        written.append(path)
+        written.append(write_text(inside(out_dir, name), covariance_view(o, result)))
     elif isinstance(o, BrowseView):
         name = unique(o.file or f"browse_{k}.csv")
-        written.append(browse(o, result, out_dir / name))
+        written.append(browse(o, result, inside(out_dir, name)))
 
 
 def _with_file(o: PlotDef, name: str) -> PlotDef:

@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from lincov import expr as X
 from lincov.analysis.expressions import OutputError, _text_and_tree, evaluate, facts_for
 from lincov.analysis.units import label, units_of
+from lincov.results.atomic import atomic_path, inside
 from lincov.results.frames import FrameError, parse_frame
 
 #: axis names of a vector in each kind of frame
@@ -133,17 +134,30 @@ def plot(plotdef, result, out_dir=None, source=None, default_frame=None) -> Figu
     fig.lincov_path = None
     if out_dir is not None:
         path = plot_path(plotdef, out_dir)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, format=FORMATS.get(path.suffix.lower(), "png"), dpi=110)
-        fig.lincov_path = path
+        fig.lincov_path = save_figure(fig, path, dpi=110)
     return fig
+
+
+def save_figure(fig, path, **options) -> Path:
+    """``fig.savefig(path)`` atomically (a killed run leaves no truncated image)."""
+    path = Path(path)
+    options.setdefault("format", FORMATS.get(path.suffix.lower(), "png"))
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, **options)
+    return path
+
+
+def plain_text(text: str) -> str:
+    """User text (a mission name) shown literally in a figure: ``$`` would
+    start matplotlib's mathtext, and an unbalanced one fails the drawing."""
+    return str(text).replace("$", r"\$")
 
 
 def plot_path(plotdef, out_dir, default: str = "plot.png") -> Path:
     """Where a plot goes: its ``file`` under ``out_dir`` (PNG when the name has
     no known image suffix)."""
     name = getattr(plotdef, "file", None) or default
-    path = Path(out_dir) / name
+    path = inside(out_dir, name)
     if path.suffix.lower() not in FORMATS:
         path = path.with_name(path.name + ".png")
     return path

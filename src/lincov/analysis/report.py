@@ -28,6 +28,7 @@ from pathlib import Path
 
 from lincov.model.problem import FixedTrajectory, OrbiterTrajectory, Problem, TabulatedTrajectory
 from lincov.results import Result
+from lincov.results.atomic import write_text
 from lincov.results.dataset import HDF5_MAGIC
 
 STYLE = """
@@ -354,9 +355,7 @@ def report(source, output="report.html", mission=None, result: Result | None = N
             + "\n".join(body) + "\n</body></html>\n")
     out = Path(output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(out)
+    write_text(out, text)
     return out
 
 

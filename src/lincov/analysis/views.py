@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from lincov.analysis.expressions import OutputError, facts_for
+from lincov.results.atomic import atomic_path
 from lincov.results.frames import FrameError, _same_frame, covariance_block, native_frame, parse_frame, stored_covariance_time
 
 AXIS_LETTERS = {"ric": ("R", "I", "C"), "enu": ("E", "N", "U")}
@@ -95,13 +96,10 @@ def browse(view, result, path) -> Path:
             raise OutputError(str(exc).strip("'\"")) from None
         for i, s in enumerate(states):
             rows.append([repr(float(t)), s, units[i]] + [repr(float(v)) for v in E[i]])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time_s", "state", "units", *states])
         w.writerows(rows)
-    tmp.replace(path)
     return path
 
 

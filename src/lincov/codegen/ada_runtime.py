@@ -535,6 +535,18 @@ package body Lincov_Runtime is
                   Ada.Text_IO.Close (F);
                   Fail (2, "error: " & Path & " has more than" & Natural'Image (Expected) & " rows");
                end if;
+               for C in X'Range loop
+                  if not Is_Finite (X (C)) then
+                     Ada.Text_IO.Close (F);
+                     Fail (2, "error: " & Path & ": row" & Natural'Image (Row + 1) & " has a value that is not finite");
+                  end if;
+               end loop;
+               if Row > 0 and then not (X (0) > Tb.T (Row - 1)) then
+                  Ada.Text_IO.Close (F);
+                  Fail (2, "error: " & Path & ": row" & Natural'Image (Row + 1) & ": time" & Long_Float'Image (X (0))
+                        & " s is not after the previous row's" & Long_Float'Image (Tb.T (Row - 1))
+                        & " s (times must increase)");
+               end if;
                Tb.T (Row) := X (0);
                Tb.R (Row) := (X (1), X (2), X (3));
                Tb.V (Row) := (X (4), X (5), X (6));

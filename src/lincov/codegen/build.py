@@ -25,6 +25,8 @@ import tempfile
 from pathlib import Path
 from typing import Callable
 
+from lincov.results.atomic import clean_stale, scratch_dir
+
 
 class BackendError(RuntimeError):
     """A generated program failed: ``exit_code`` is its exit status (3 for a
@@ -72,7 +74,8 @@ def build_cached(target: Path, marker: str, prefix: str, files: dict[str, str],
     if (target / marker).exists():
         return target
     target.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=prefix, dir=target.parent))
+    clean_stale(target.parent)  # the half-built directories of a killed build
+    work = Path(tempfile.mkdtemp(prefix=f"lincov-build-{os.getpid()}-{prefix.strip('-')}_", dir=target.parent))
     try:
         for name, text in files.items():
             (work / name).write_text(text)
@@ -147,7 +150,7 @@ def run_and_read(program_dir, progress=None):
     """Run the built program into a temporary results file and read it: the Result."""
     from lincov.results.binary import read_binary
 
-    with tempfile.TemporaryDirectory(prefix="lincov-run-") as tmp:
+    with scratch_dir("run") as tmp:
         results = Path(tmp) / "results.bin"
         run_program(program_dir, results, progress=progress)
         return read_binary(results)

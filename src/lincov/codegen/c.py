@@ -19,7 +19,7 @@ import re
 from sympy.printing.c import C99CodePrinter
 
 from lincov.codegen.model import CodegenError, CodeModel, MatrixBlock
-from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, finite_repr
+from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
 
 INDENT = "    "
@@ -90,8 +90,10 @@ def c_string(s: str) -> str:
 
 
 def c_comment(s: str) -> str:
-    """Text safe inside a C block comment."""
-    return s.replace("*/", "* /").replace("/*", "/ *").replace("\n", " ")
+    """Mission text inside a C block comment (:func:`comment_text`): ``*`` and
+    ``?`` are escaped too, so no ``*/`` closes the comment, no ``/*`` opens one
+    and no trigraph (``??/`` is a backslash in C99) forms."""
+    return comment_text(s, "*?")
 
 
 def c_float(v: float, shown=None) -> str:
@@ -324,6 +326,13 @@ static void table_read(table_t *tb, long expected)
             p = e;
         }
         if (row >= expected) { fprintf(stderr, "error: %s has more than %ld rows\n", path, expected); exit(2); }
+        for (c = 0; c < 10; ++c)
+            if (!isfinite(x[c])) { fprintf(stderr, "error: %s: row %ld has a value that is not finite\n", path, row + 1); exit(2); }
+        if (row > 0 && !(x[0] > tb->t[row - 1])) {
+            fprintf(stderr, "error: %s: row %ld: time %.17g s is not after the previous row's %.17g s (times must increase)\n",
+                    path, row + 1, x[0], tb->t[row - 1]);
+            exit(2);
+        }
         tb->t[row] = x[0];
         for (c = 0; c < 3; ++c) { tb->r[3 * row + c] = x[1 + c]; tb->v[3 * row + c] = x[4 + c]; tb->a[3 * row + c] = x[7 + c]; }
         ++row;
@@ -550,7 +559,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add(
             f"static const body_t body_{b.name} = {{{_num(b.mu)}, {_num(b.radius)}, "
             f"{{{', '.join(_num(c) for c in b.rotation)}}}, {_num(b.j2)}, {j2_on}, "
-            f"{{{', '.join(_num(c) for c in pole)}}}}}; /* {b.name}: mu m^3/s^2, radius m, w rad/s, J2 ({b.gravity}) */"
+            f"{{{', '.join(_num(c) for c in pole)}}}}}; /* {c_comment(b.name)}: mu m^3/s^2, radius m, w rad/s, J2 ({b.gravity}) */"
         )
     if need_gravity:
         add(_GRAVITY.strip("\n"))
@@ -565,7 +574,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add("")
     add("/* ---- nominal signals: inertial r, v, a and specific force S = a - g(r) of every platform ---- */")
     for p in m.platforms:
-        add(f"static double {p.name}_r[3], {p.name}_v[3], {p.name}_a[3], {p.name}_S[3]; /* {p.kind} */")
+        add(f"static double {p.name}_r[3], {p.name}_v[3], {p.name}_a[3], {p.name}_S[3]; /* {c_comment(p.kind)} */")
     for p in m.platforms:
         if p.kind == "orbiter":
             add(f"static orbit_t orbit_{p.name};")
@@ -587,13 +596,13 @@ def print_program(model: CodeModel, version: str = "") -> str:
             if p.body < 0:
                 raise CodegenError(f"orbiter {p.name} has no central body")
             o = f"orbit_{p.name}"
-            init_lines.append(f"{INDENT}/* {p.name}: orbiter about {m.bodies[p.body].name}, initial inertial state (thesis 4.4.1, eq. 3-4) */")
+            init_lines.append(f"{INDENT}/* {c_comment(p.name)}: orbiter about {c_comment(m.bodies[p.body].name)}, initial inertial state (thesis 4.4.1, eq. 3-4) */")
             init_lines.append(f"{INDENT}{o}.body = {body_ref(p)};")
             for i in range(3):
                 init_lines.append(f"{INDENT}{o}.r0[{i}] = {_num(p.r0[i])}; {o}.v0[{i}] = {_num(p.v0[i])};")
             init_lines.append(f"{INDENT}gravity({o}.body, {o}.r0, {o}.a0);")
         elif p.kind == "tabulated":
-            init_lines.append(f"{INDENT}/* {p.name}: trajectory table {p.table_file} ({p.frame}) */")
+            init_lines.append(f"{INDENT}/* {c_comment(p.name)}: trajectory table {c_comment(p.table_file)} ({c_comment(p.frame)}) */")
             init_lines.append(f"{INDENT}table_read(&table_{p.name}, {p.table_rows}L);")
             if p.table_rows < 2:
                 raise CodegenError(f"trajectory {p.name} has {p.table_rows} rows; at least 2 are needed")
@@ -613,7 +622,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
             used |= {"t", "stage", "t0", "t1"}
         elif p.kind == "tabulated":
             used.add("t")
-            body_lines.append(f"{INDENT}/* {nm}: tabulated ({p.frame}) */")
+            body_lines.append(f"{INDENT}/* {c_comment(nm)}: tabulated ({c_comment(p.frame)}) */")
             if p.frame == "body_fixed":
                 body_lines.append(f"{INDENT}{{")
                 body_lines.append(f"{INDENT}{INDENT}double R[3][3], rb[3], vb[3], ab[3], x[3], y[3], z[3];")
@@ -635,7 +644,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
                 body_lines.append(f"{INDENT}table_at(&table_{nm}, t, {nm}_r, {nm}_v, {nm}_a);")
         elif p.kind == "fixed":
             used.add("t")
-            body_lines.append(f"{INDENT}/* {nm}: fixed on {m.bodies[p.body].name}: r = R(t) r_b, v = w x r, a = w x v */")
+            body_lines.append(f"{INDENT}/* {c_comment(nm)}: fixed on {c_comment(m.bodies[p.body].name)}: r = R(t) r_b, v = w x r, a = w x v */")
             body_lines.append(f"{INDENT}{{")
             body_lines.append(f"{INDENT}{INDENT}double R[3][3];")
             body_lines.append(f"{INDENT}{INDENT}body_to_inertial({body_ref(p)}, t, R);")
@@ -1251,7 +1260,7 @@ clean:
 def readme(model: CodeModel) -> str:
     tables = ", ".join(sorted(model.tables)) or "none"
     return f"""\
-# {model.name}: generated linear covariance program
+# {comment_text(model.name)}: generated linear covariance program
 
 Generated by lincov from the mission's Problem (`lincov codegen`); do not edit.
 

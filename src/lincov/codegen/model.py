@@ -23,6 +23,7 @@ refuses what it cannot print (:class:`CodegenError`).
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,10 @@ from lincov.model.problem import (
     TabulatedTrajectory,
 )
 from lincov.model.structure import components as structure_components
+
+
+#: names that become parts of identifiers in generated source
+_IDENTIFIER = re.compile(r"[a-z][a-z0-9_]*")
 
 
 class CodegenError(Exception):
@@ -320,6 +325,9 @@ def build(problem: Problem) -> CodeModel:
         for b in problem.bodies
     )
     body_index = {b.name: k for k, b in enumerate(bodies)}
+    for what, name in [("body", b.name) for b in bodies] + [("platform", tr.name) for tr in problem.trajectories]:
+        if not _IDENTIFIER.fullmatch(name):  # the language's names (spec NAME_PATTERN); they become identifiers
+            raise CodegenError(f"{what} name {name!r} is not a lower-case identifier (a letter, then letters, digits, _)")
 
     def bidx(name, what):
         if name is None or name == "":

@@ -30,6 +30,31 @@ NO_VARIABLE = (
 )
 
 
+#: characters every generated comment escapes: the escape mark itself and the
+#: backslash (a line splice in C, before any other lexing)
+_ALWAYS_ESCAPED = "%\\"
+
+
+def comment_text(text: str, reserved: str = "") -> str:
+    """``text`` from a mission (names, descriptions, labels, file names) as the
+    body of a one-line comment, for any target: printable ASCII (0x20-0x7E) is
+    kept, except ``%``, the backslash and the target's ``reserved`` characters;
+    every other character is written as its UTF-8 bytes, ``%XX`` each.
+
+    The result holds no line terminator of any lexer (LF, CR, VT, FF, NEL,
+    U+2028/U+2029), no backslash (so no C line splice) and, with ``reserved``,
+    nothing that could close the target's comment.  SECURITY.md: free text
+    reaches generated source only through this function or a target's string
+    literal function (``c_string``, ``ada_string``)."""
+    out = []
+    for ch in str(text):
+        if " " <= ch <= "~" and ch not in _ALWAYS_ESCAPED and ch not in reserved:
+            out.append(ch)
+        else:
+            out.extend(f"%{b:02X}" for b in ch.encode("utf-8", "surrogatepass"))
+    return "".join(out)
+
+
 def finite_repr(v: float, target: str, shown=None) -> str:
     """``repr`` of the double ``v`` (the shortest decimal that reads back as
     ``v``); CodegenError when ``v`` is not finite (``shown`` is how the message

@@ -17,13 +17,13 @@ Layout (also the NetCDF layout, written with h5netcdf):
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
+
+from lincov.results.atomic import atomic_path
 
 HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
 
@@ -274,18 +274,8 @@ class Result:
         a temporary file in the same directory, then renamed over ``path``
         (``os.replace``), so a failed or killed write never leaves a partial file."""
         path = Path(path)
-        directory = path.parent if str(path.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-        os.close(fd)
-        try:
+        with atomic_path(path) as tmp:
             self._ds.to_netcdf(tmp, engine="h5netcdf")
-            os.replace(tmp, path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-            raise
         return path
 
 

@@ -24,6 +24,7 @@ from lincov.spec.expressions import (
     vector,
 )
 from lincov.spec.mission import BodyDef, Constant, FrameDef, PlatformDef, SensorDef
+from lincov.spec.places import Places
 
 BUILTIN_FRAMES = ("inertial", "body_fixed", "ric", "enu", "body")
 
@@ -57,6 +58,8 @@ class Context:
     frames: dict[str, FrameDef] = field(default_factory=dict)
     start: float = 0.0
     end: float | None = None
+    #: where the mission may read files (docs/SECURITY.md); None: the mission's directory and the library
+    places: "Places | None" = None
 
     # ------------------------------------------------------------ scopes
     def common_values(self) -> dict[str, object]:

@@ -66,10 +66,14 @@ class Report:
     """The diagnostics collected while loading one mission."""
 
     items: list[Diagnostic] = field(default_factory=list)
+    _seen: set[Diagnostic] = field(default_factory=set, repr=False, compare=False)
 
     def error(self, span: Span, message: str, hint: str = "") -> None:
+        """Record one problem; the same diagnostic twice is kept once (a set:
+        linear in the number of problems, SECURITY.md)."""
         diagnostic = Diagnostic(span, message, hint)
-        if diagnostic not in self.items:
+        if diagnostic not in self._seen:
+            self._seen.add(diagnostic)
             self.items.append(diagnostic)
 
     def __bool__(self) -> bool:

@@ -12,19 +12,15 @@ it gives the defaults of bodies named after a catalog entry (or ``use:``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 from lincov.spec.diagnostics import Report, got
+from lincov.spec.places import Places, library_root
 from lincov.spec.sections import INCLUDED, TOP
-from lincov.spec.source import YMap, YNode, YScalar, read_yaml
+from lincov.spec.source import YMap, YNode, YScalar, YSeq, read_yaml
 from lincov.spec import values as V
 
 SECTIONS_FROM_INCLUDES = ("constants", "bodies", "sensors")
-
-
-def library_root() -> Path:
-    return Path(str(resources.files("lincov") / "library"))
 
 
 def catalog_path() -> Path:
@@ -50,6 +46,7 @@ class Sources:
     definitions: dict[str, dict[str, Definition]] = field(default_factory=lambda: {s: {} for s in SECTIONS_FROM_INCLUDES})
     catalog: dict[str, Definition] = field(default_factory=dict)
     files: list[Path] = field(default_factory=list)
+    places: Places | None = None
 
 
 def resolve_include(entry: str, including: Path) -> Path:
@@ -78,10 +75,11 @@ def is_file(path: Path) -> bool:
         return False
 
 
-def load_sources(path: Path, report: Report) -> Sources:
+def load_sources(path: Path, report: Report, places: Places | None = None) -> Sources:
+    places = places or Places.of(path)
     main = read_yaml(path, report)
-    main_map = V.mapping(main, report, "the mission file", TOP) if main is not None else None
-    sources = Sources(main_map, path)
+    main_map = _lincov_file(main, report, "the mission file", TOP) if main is not None else None
+    sources = Sources(main_map, path, places=places)
     seen: set[str] = {_key(path)}
     catalog = catalog_path()
     seen_catalog = _key(catalog)
@@ -92,10 +90,32 @@ def load_sources(path: Path, report: Report) -> Sources:
     return sources
 
 
+def _lincov_file(tree: YNode, report: Report, what: str, record) -> YMap | None:
+    """``tree`` as a lincov file; a file that is not one (not a mapping, or a
+    mapping none of whose keys is a section) gets one diagnostic that quotes
+    nothing of it (docs/SECURITY.md: a mission never echoes another file)."""
+    if isinstance(tree, YScalar) and tree.value is None:
+        return V.mapping(tree, report, what, record)
+    if not isinstance(tree, YMap) or (tree.entries and not any(k in record.names for k in tree.keys())):
+        kind = "a mapping with no lincov section" if isinstance(tree, YMap) else "a list" if isinstance(tree, YSeq) else "text"
+        report.error(tree.span, f"{what} is not a lincov file (its top level is {kind})",
+                     f"a lincov file is a mapping of sections ({', '.join(record.names[:6])}, ...)")
+        return None
+    return V.mapping(tree, report, what, record)
+
+
 def _walk_includes(node: YMap, path: Path, report: Report, sources: Sources, seen: set[str], catalog: str, depth: int) -> None:
+    places = sources.places or Places.of(sources.main_path)
     entries = V.names(node.get("include"), report, "include")
     for entry, item in entries or []:
         target = resolve_include(entry, path)
+        if entry.startswith("lib:") and not places.in_library(target):
+            report.error(item.span, f"a library entry must name a file of the built-in library {got(entry)}",
+                         "write lib:<path> with a path inside the library, e.g. lib:sensors/imu")
+            continue
+        if not entry.startswith("lib:") and not places.admits(target):
+            report.error(item.span, f"included file is outside the places a mission may read {got(entry)}", places.hint())
+            continue
         k = _key(target)
         if k == catalog or k in seen:
             continue  # the catalog is always there; a file is read once
@@ -112,7 +132,7 @@ def _walk_includes(node: YMap, path: Path, report: Report, sources: Sources, see
             continue
         seen.add(k)
         tree = read_yaml(target, report, item.span)
-        included = V.mapping(tree, report, f"included file {target.name}", INCLUDED) if tree is not None else None
+        included = _lincov_file(tree, report, f"included file {target.name}", INCLUDED) if tree is not None else None
         if included is None:
             continue
         sources.files.append(target)

@@ -21,6 +21,7 @@ from lincov.spec.includes import load_sources
 from lincov.spec.measurements import build_measurements
 from lincov.spec.mission import Mission, Span
 from lincov.spec.outputs import build_outputs
+from lincov.spec.places import Places
 from lincov.spec.platforms import build_platforms, platform_infos
 from lincov.spec.sensors import build_sensors
 from lincov.spec.simulation import build_simulation
@@ -28,8 +29,12 @@ from lincov.spec.simulation import build_simulation
 FORMAT_VERSION = 1
 
 
-def load(path: str | Path) -> Mission:
-    """Load and validate a mission file; raise :class:`SpecError` listing every problem."""
+def load(path: str | Path, allow_roots=()) -> Mission:
+    """Load and validate a mission file; raise :class:`SpecError` listing every problem.
+
+    The mission may read files (includes, trajectories) inside its own
+    directory tree and the built-in library, and inside ``allow_roots``
+    (docs/SECURITY.md)."""
     path = Path(path)
     report = Report()
     try:
@@ -39,12 +44,13 @@ def load(path: str | Path) -> Mission:
     if is_dir:
         report.error(Span(str(path), 1, 1), f"a mission is a YAML file, not a directory {got(str(path))}", "give the mission file")
         report.raise_if_any()
-    sources = load_sources(path, report)
+    places = Places.of(path, allow_roots)
+    sources = load_sources(path, report, places)
     top = sources.main
     if top is None:
         report.raise_if_any()
         raise SpecError([])  # pragma: no cover - a None main always comes with a diagnostic
-    ctx = Context(report, path.absolute(), Checker(report), catalog=sources.catalog)
+    ctx = Context(report, path.absolute(), Checker(report), catalog=sources.catalog, places=places)
     version = top.get("lincov")
     if version is not None:
         v = V.integer(version, report, "lincov (format version)")

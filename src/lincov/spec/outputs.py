@@ -12,9 +12,10 @@ from lincov import expr as X
 from lincov.spec import values as V
 from lincov.spec.context import Context
 from lincov.spec.covariance import Group, _resolve, state_groups
-from lincov.spec.diagnostics import did_you_mean
+from lincov.spec.diagnostics import did_you_mean, got
 from lincov.spec.expressions import matrix, scalar, vector
 from lincov.spec.mission import BrowseView, CovarianceView, OutputDef, PlotDef
+from lincov.spec.places import output_file_problem
 from lincov.spec.platforms import frame_text
 from lincov.spec.sections import BROWSE, COVARIANCE_VIEW, OUTPUT, PLOT
 from lincov.spec.simulation import times
@@ -147,7 +148,8 @@ def build_outputs(ctx: Context, node: YNode | None, measurements=()) -> list[Out
                     elif value is None:
                         e = None
                 exprs.append(e)
-            texts = {f: V.text(pm.get(f), r, f"plot {f}") for f in ("file", "title", "x_label", "y_label")}
+            texts = {f: V.text(pm.get(f), r, f"plot {f}") for f in ("title", "x_label", "y_label")}
+            texts["file"] = output_file(ctx, pm.get("file"), "plot file")
             if None in exprs or len(exprs) != 2:
                 continue
             out.append(PlotDef(exprs[0], exprs[1], texts["file"] or f"plot_{k + 1}.png", texts["title"], texts["x_label"], texts["y_label"], pm.span))
@@ -160,7 +162,7 @@ def build_outputs(ctx: Context, node: YNode | None, measurements=()) -> list[Out
             frame = frame_text(ctx, cm.get("frame"), "frame") if cm.get("frame") is not None else None
             cols_frame = frame_text(ctx, cm.get("cols_frame"), "cols_frame") if cm.get("cols_frame") is not None else None
             at = times(ctx, cm.get("at"), "covariance output time") if ctx.end is not None else None
-            file = V.text(cm.get("file"), r, "file") if cm.get("file") is not None else None
+            file = output_file(ctx, cm.get("file"), "covariance view file")
             bad = (cm.get("frame") is not None and frame is None) or (cm.get("cols_frame") is not None and cols_frame is None)
             if rows is None or cols is None or at is None or bad:
                 continue
@@ -170,11 +172,27 @@ def build_outputs(ctx: Context, node: YNode | None, measurements=()) -> list[Out
             if bm is None:
                 continue
             at = times(ctx, bm.get("at"), "browse time") if ctx.end is not None else None
-            file = V.text(bm.get("file"), r, "file") if bm.get("file") is not None else None
+            file = output_file(ctx, bm.get("file"), "browse file")
             if at is None:
                 continue
             out.append(BrowseView(at, file, bm.span))
     return out
+
+
+def output_file(ctx: Context, node: YNode | None, what: str) -> str | None:
+    """An output's ``file:``: a path inside the output directory (``-o``), or a
+    diagnostic at its line (docs/SECURITY.md)."""
+    if node is None:
+        return None
+    text = V.text(node, ctx.report, what)
+    if text is None:
+        return None
+    problem = output_file_problem(text)
+    if problem is not None:
+        ctx.report.error(node.span, f"the {what} {problem} {got(text)}",
+                         "outputs are written inside the output directory (-o): give a relative path such as plots/position.png")
+        return None
+    return text
 
 
 def _path(ctx: Context, node: YNode | None, groups, what: str) -> str | None:

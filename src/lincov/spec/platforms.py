@@ -19,6 +19,7 @@ from lincov.spec.context import Context, PlatformInfo
 from lincov.spec.diagnostics import did_you_mean, got
 from lincov.spec.expressions import span_at
 from lincov.spec.mission import Elements, Manifestation, PlatformDef, TrajectoryFile
+from lincov.spec.places import Places
 from lincov.spec.sections import (
     MANIFESTATION,
     PLATFORM,
@@ -201,7 +202,11 @@ def _trajectory(ctx: Context, node: YNode, what: str, ptype: str, central: str |
             path = ctx.path.parent / path
         from lincov.spec.includes import is_file
 
-        if not is_file(path):
+        places = ctx.places or Places.of(ctx.path)
+        if not places.admits(path):
+            r.error(tm.get("file").span, f"trajectory file is outside the places a mission may read {got(file)}", places.hint())
+            path = None
+        elif not is_file(path):
             r.error(tm.get("file").span, f"trajectory file not found {got(file)}", f"no file {path}; paths are relative to the mission file")
             path = None
     cols: list[str] = []

@@ -115,7 +115,25 @@ def _scalar_value(node: ScalarNode) -> Any:
     return text
 
 
-def _convert(node: Any, src: SourceText, report: Report, depth: int = 0) -> YNode:
+#: how many nodes YAML aliases may add to a document by repeating what their
+#: anchor holds (SECURITY.md: a few hundred bytes of nested aliases would
+#: otherwise expand to billions of nodes); a mission's own nodes are not counted
+ALIAS_BUDGET = 10_000
+
+
+@dataclass
+class _Expansion:
+    """Per document: the subtree size of every collection node converted so
+    far (by node identity), the nodes being converted, and what aliases added."""
+
+    sizes: dict[int, int] = field(default_factory=dict)
+    open: set[int] = field(default_factory=set)
+    aliased: int = 0
+    refused: bool = False
+
+
+def _convert(node: Any, src: SourceText, report: Report, depth: int = 0, exp: _Expansion | None = None) -> YNode:
+    exp = exp if exp is not None else _Expansion()
     mark = node.start_mark
     span = Span(src.path, mark.line + 1, mark.column + 1)
     if depth > 200:
@@ -123,33 +141,65 @@ def _convert(node: Any, src: SourceText, report: Report, depth: int = 0) -> YNod
         return YScalar(span, None)
     if isinstance(node, ScalarNode):
         return YScalar(span, _scalar_value(node), node.style, src, mark.index, node.end_mark.index)
+    if not isinstance(node, (SequenceNode, MappingNode)):
+        report.error(span, "unsupported YAML node", "use mappings, lists and scalars")
+        return YScalar(span, None)
+    key = id(node)
+    if key in exp.open:
+        report.error(span, "a YAML alias refers to the collection that holds it", "an anchored value cannot contain itself")
+        return YScalar(span, None)
+    if key in exp.sizes:  # a second visit: an alias of this anchored collection
+        exp.aliased += exp.sizes[key]
+        if exp.aliased > ALIAS_BUDGET:
+            if not exp.refused:
+                anchor = getattr(node, "anchor", None)
+                report.error(
+                    span,
+                    f"YAML aliases{f' of &{anchor}' if anchor else ''} expand to more than {ALIAS_BUDGET} nodes",
+                    "aliases may repeat small values only; write the repeated parts out or use include:",
+                )
+                exp.refused = True
+            return YScalar(span, None)
+    exp.open.add(key)
     if isinstance(node, SequenceNode):
         items = _rejoin_sequence(node.value, src) if node.flow_style else node.value
-        return YSeq(span, [_convert(item, src, report, depth + 1) for item in items])
-    if isinstance(node, MappingNode):
-        out = YMap(span)
-        seen: dict[str, YScalar] = {}
-        pairs = _rejoin_mapping(node.value, src) if node.flow_style else node.value
-        for key_node, value_node in pairs:
-            key = _convert(key_node, src, report, depth + 1)
-            value = _convert(value_node, src, report, depth + 1)
-            if not isinstance(key, YScalar) or isinstance(key.value, bool) or key.value is None:
-                report.error(key.span, "a key must be a plain name", "write the key as a word")
-                continue
-            key.value = key.text
-            if key.text in seen:
-                first = seen[key.text].span
-                report.error(
-                    key.span,
-                    f"duplicate key '{key.text}' (first defined at {first})",
-                    "a key may appear only once in a mapping; remove or rename one",
-                )
-                continue
-            seen[key.text] = key
-            out.entries.append((key, value))
-        return out
-    report.error(span, "unsupported YAML node", "use mappings, lists and scalars")
-    return YScalar(span, None)
+        out: YNode = YSeq(span, [_convert(item, src, report, depth + 1, exp) for item in items])
+        size = 1 + sum(_size(item, exp) for item in items)
+    else:
+        out = _convert_mapping(node, span, src, report, depth, exp)
+        size = 1 + sum(_size(k, exp) + _size(v, exp) for k, v in node.value)
+    exp.open.discard(key)
+    exp.sizes.setdefault(key, size)
+    return out
+
+
+def _size(node: Any, exp: _Expansion) -> int:
+    """Nodes under ``node`` as converted (collections from the table, scalars 1)."""
+    return exp.sizes.get(id(node), 1)
+
+
+def _convert_mapping(node: MappingNode, span: Span, src: SourceText, report: Report, depth: int, exp: _Expansion) -> YMap:
+    out = YMap(span)
+    seen: dict[str, YScalar] = {}
+    pairs = _rejoin_mapping(node.value, src) if node.flow_style else node.value
+    for key_node, value_node in pairs:
+        key = _convert(key_node, src, report, depth + 1, exp)
+        value = _convert(value_node, src, report, depth + 1, exp)
+        if not isinstance(key, YScalar) or isinstance(key.value, bool) or key.value is None:
+            report.error(key.span, "a key must be a plain name", "write the key as a word")
+            continue
+        key.value = key.text
+        if key.text in seen:
+            first = seen[key.text].span
+            report.error(
+                key.span,
+                f"duplicate key '{key.text}' (first defined at {first})",
+                "a key may appear only once in a mapping; remove or rename one",
+            )
+            continue
+        seen[key.text] = key
+        out.entries.append((key, value))
+    return out
 
 
 def _unbalanced(text: str) -> bool:

@@ -48,7 +48,7 @@ platforms:
     type: vehicle
     central_body: earth
     trajectory:
-      file: ../good/atlantis_pv.csv
+      file: atlantis_pv.csv
       columns: [t, x, y, z, vx, vy, vz]
     process_noise: {velocity: 1e-10 m^2/s^3}
     sensors:
@@ -60,7 +60,7 @@ platforms:
     type: orbiter
     central_body: earth
     elements: {a: 42164 km, e: 0, i: 0 deg, raan: 0 deg, argp: 0 deg, nu: -41 deg}
-    trajectory: {file: ../good/atlantis_pv.csv, columns: [t, x, y, z]}
+    trajectory: {file: atlantis_pv.csv, columns: [t, x, y, z]}
     sensors:
       radio: {sensor: two_way_range, model: []}
   beacon_1:

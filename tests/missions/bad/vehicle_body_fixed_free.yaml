@@ -47,7 +47,7 @@ platforms:
   atlantis:
     type: vehicle
     trajectory:
-      file: ../good/atlantis_pv.csv
+      file: atlantis_pv.csv
       columns: [t, x, y, z, vx, vy, vz]
       frame: body_fixed
     process_noise: {velocity: 1e-10 m^2/s^3}
