@@ -244,7 +244,7 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
         backend = lincov.default_backend()
         if backend == "numpy":
             click.echo("lincov: no C compiler found; running the numpy backend", err=True)
-    from lincov.codegen import BackendError
+    from lincov.codegen import BackendError, CodegenError
 
     console = _stdout()
     title = escape(problem.name).replace("{", "{{").replace("}", "}}")  # markup and format text, shown as is
@@ -257,6 +257,10 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
         except NumericalError as exc:
             click.echo(f"lincov: numerical failure: {exc}", err=True)
             sys.exit(3)
+        except CodegenError as exc:  # a Problem the generator refuses (a number no double holds, ...)
+            click.echo(f"lincov: cannot generate the {backend} program: {exc}; the numpy backend may run it "
+                       "(--backend numpy)", err=True)
+            sys.exit(1)
         except BackendError as exc:
             if exc.exit_code == 3:  # the generated program's PSD check, or a crash by a signal
                 click.echo(f"lincov: numerical failure ({backend} backend): {exc.message}", err=True)

@@ -121,6 +121,8 @@ class _Builder:
 
     def _Num(self, node: Num) -> Value:
         if isinstance(node.value, int):
+            if abs(node.value) >= 2**1024:  # no double holds it (IEEE 754 binary64 max ~1.8e308)
+                raise ExprError("number out of range", node.offset, end=node.end)
             return sp.Integer(node.value)
         if math.isinf(node.value) or math.isnan(node.value):
             raise ExprError("number out of range", node.offset, end=node.end)

@@ -122,11 +122,23 @@ def build_initial_covariance(ctx: Context, node: YNode | None) -> InitialCovaria
                 r.error(key.span, f"'{key.text}' gives an initial value already given at {written[base + j]}", "give each state once")
             written[base + j] = key.span
             variance[base + j] = v if e.is_variance else v * v
+            if not math.isfinite(variance[base + j]):
+                r.error(value.span, f"the initial {'variance' if e.is_variance else 'sigma'} of '{key.text}' {Q.OUT_OF_RANGE} "
+                        f"once squared (got {v:g})", "a 1-sigma must be below 1.3e154 in SI units")
+                variance[base + j] = 0.0
     # defaults
     for g in groups.values():
         for j in range(g.size):
             if np.isnan(variance[g.start + j]) and g.default is not None:
-                variance[g.start + j] = g.default[j] ** 2
+                d = abs(float(g.default[j]))
+                if not d < 1.3e154:  # its square is not a double
+                    attempted.add(g.path)
+                    r.error(node.span if node is not None else _owner_span(ctx, g.path),
+                            f"the default initial sigma of '{g.path}' (from its implementation's initial value or "
+                            f"its Markov steady state) {Q.OUT_OF_RANGE} once squared (got {d:g})",
+                            f"give '{g.path}' in initial_covariance, or a smaller value in the implementation")
+                    continue
+                variance[g.start + j] = d * d
         missing = [j for j in range(g.size) if np.isnan(variance[g.start + j])]
         if missing and g.path not in attempted:
             where = node.span if node is not None else _owner_span(ctx, g.path)

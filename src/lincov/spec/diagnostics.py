@@ -29,7 +29,7 @@ class Diagnostic:
         text = f"{self.span}: error: {self.message}"
         if self.hint:
             text += f"; {self.hint}"
-        return text
+        return shown(text)  # one line, nothing a terminal would act on
 
 
 class SpecError(Exception):
@@ -46,7 +46,13 @@ def got(value: object, limit: int = 60) -> str:
     text = " ".join(str(text).split())
     if len(text) > limit:
         text = text[: limit - 3] + "..."
-    return f"(got '{text}')"
+    return f"(got '{shown(text)}')"
+
+
+def shown(text: str) -> str:
+    """``text`` safe to print on a terminal: every character that is not
+    printable (escape sequences, NUL, bidirectional overrides) as ``\\uXXXX``."""
+    return "".join(ch if ch.isprintable() else f"\\u{ord(ch):04x}" for ch in str(text))
 
 
 def did_you_mean(word: str, choices: Iterable[str], what: str = "") -> str:

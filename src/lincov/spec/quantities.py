@@ -13,7 +13,7 @@ from typing import Any
 
 import pint
 
-from lincov.spec.diagnostics import Report
+from lincov.spec.diagnostics import Report, got
 from lincov.spec.source import YNode, YScalar, YSeq
 
 #: the one unit registry of lincov
@@ -66,6 +66,25 @@ _EXAMPLES = {
 
 class UnitsError(ValueError):
     pass
+
+
+#: what a number too large for a double is told (IEEE 754 binary64: |x| < 1.8e308)
+OUT_OF_RANGE = "is out of range (a double holds magnitudes below 1.8e308)"
+
+
+def double(value, text: str = "") -> float:
+    """``float(value)`` for an int or float from YAML (written ``text``);
+    UnitsError when it does not fit a double (a 400-digit integer, ``1e400``,
+    "out of range") or is an infinity or nan written as such."""
+    try:
+        f = float(value)
+    except OverflowError:
+        raise UnitsError(f"the number {OUT_OF_RANGE}") from None
+    if math.isfinite(f):
+        return f
+    if math.isinf(f) and "inf" not in text.lower():
+        raise UnitsError(f"the number {OUT_OF_RANGE}")
+    raise UnitsError(f"a quantity must be finite (got '{value}')")
 
 
 def _dim_key(dimensionality: Any) -> tuple:
@@ -138,30 +157,37 @@ def _parse_si(text: str, expect: str | None) -> float:
     except ValueError:
         plain = None
     if plain is not None:
-        if not math.isfinite(plain):
-            raise UnitsError(f"a quantity must be finite (got '{text}')")
+        if not math.isfinite(plain):  # "1e400" or 400 digits: not "inf", refused above
+            raise UnitsError(f"the number {OUT_OF_RANGE} {got(text)}")
         return plain  # a plain number is SI
     try:
         q = UREG.Quantity(clean)
+    except OverflowError:
+        raise UnitsError(f"the number {OUT_OF_RANGE} {got(text)}") from None
     except Exception as exc:
-        raise UnitsError(f"cannot read '{text}' as a quantity") from exc
+        raise UnitsError(f"cannot read {got(text)[5:-1]} as a quantity") from exc
     if not isinstance(q, pint.Quantity):
         q = UREG.Quantity(q)
     try:
         magnitude = q.magnitude
-        float(magnitude)
+        if not math.isfinite(float(magnitude)):
+            raise OverflowError
+    except OverflowError:
+        raise UnitsError(f"the number {OUT_OF_RANGE} {got(text)}") from None
     except Exception as exc:
-        raise UnitsError(f"cannot read '{text}' as a quantity") from exc
+        raise UnitsError(f"cannot read {got(text)[5:-1]} as a quantity") from exc
     if expect is not None:
         want = units_dimensionality(expect)
         if _dim_key(q.dimensionality) != _dim_key(want):
             raise UnitsError(f"expected {expected_name(expect)}, got '{text}' ({dimension_name(q.dimensionality)})")
     try:
         value = float(q.to_base_units().magnitude)
+    except OverflowError:
+        raise UnitsError(f"the quantity {OUT_OF_RANGE} in SI units {got(text)}") from None
     except Exception as exc:
-        raise UnitsError(f"cannot convert '{text}' to SI units") from exc
+        raise UnitsError(f"cannot convert {got(text)[5:-1]} to SI units") from exc
     if not math.isfinite(value):
-        raise UnitsError(f"a quantity must be finite (got '{text}')")
+        raise UnitsError(f"the quantity {OUT_OF_RANGE} in SI units {got(text)}")
     return value
 
 
@@ -183,10 +209,11 @@ def quantity(node: YNode | None, expect: str | None, report: Report, what: str =
             report.error(node.span, f"{what}: expected a number or quantity (got '{node.text or 'null'}')", _hint(expect))
             return None
         if isinstance(v, (int, float)):
-            if not math.isfinite(float(v)):
-                report.error(node.span, f"{what}: a quantity must be finite (got '{v}')", _hint(expect))
+            try:
+                return double(v, node.written)
+            except UnitsError as exc:
+                report.error(node.span, f"{what}: {exc} {got(node.written)}", _hint(expect))
                 return None
-            return float(v)
         try:
             return _to_si(str(v), expect)
         except UnitsError as exc:

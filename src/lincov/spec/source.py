@@ -37,6 +37,13 @@ class YScalar(YNode):
     def text(self) -> str:
         return "" if self.value is None else str(self.value)
 
+    @property
+    def written(self) -> str:
+        """The scalar as written in the file (``1e400``, not its value ``inf``)."""
+        if self.source is not None and self.end > self.start:
+            return self.source.text[self.start:self.end]
+        return self.text
+
 
 @dataclass
 class YSeq(YNode):

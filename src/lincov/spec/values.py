@@ -4,6 +4,7 @@ from __future__ import annotations
 import re
 
 from lincov.spec.diagnostics import Report, did_you_mean, got
+from lincov.spec.quantities import OUT_OF_RANGE, UnitsError, double
 from lincov.spec.sections import NAME_PATTERN, Record
 from lincov.spec.source import YMap, YNode, YScalar, YSeq
 
@@ -74,7 +75,20 @@ def text(node: YNode | None, report: Report, what: str) -> str | None:
     if not isinstance(node, YScalar) or isinstance(node.value, bool) or node.value is None:
         report.error(node.span, f"{what} must be text {got_node(node)}", "")
         return None
+    bad = next((ch for ch in node.text if _control(ch)), None)
+    if bad is not None:
+        report.error(node.span, f"{what} holds the control character U+{ord(bad):04X} {got_node(node)}",
+                     "text may hold printable characters, tabs and line breaks only")
+        return None
     return node.text
+
+
+def _control(ch: str) -> bool:
+    """A C0/C1 control or format character other than tab and line feed
+    (carriage returns, escapes, NUL, bidirectional overrides ...)."""
+    import unicodedata
+
+    return ch not in "\t\n" and unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp")
 
 
 def name(node: YNode | None, report: Report, what: str) -> str | None:
@@ -129,15 +143,22 @@ def number(node: YNode | None, report: Report, what: str) -> float | None:
     if isinstance(node, YScalar) and not isinstance(node.value, bool):
         v = node.value
         if isinstance(v, (int, float)):
-            if v != v or v in (float("inf"), float("-inf")):
-                report.error(node.span, f"{what} must be a finite number {got_node(node)}", "")
+            try:
+                return double(v, node.written)
+            except UnitsError as exc:  # too large for a double (out of range), or written inf / nan
+                if "out of range" not in str(exc):
+                    report.error(node.span, f"{what} must be a finite number {got_node(node)}", "")
+                    return None
+                report.error(node.span, f"{what}: {exc} {got(node.written)}", "")
                 return None
-            return float(v)
         if isinstance(v, str):
             try:
                 f = float(v)
                 if f == f and abs(f) != float("inf"):
                     return f
+                if v.strip().lower().lstrip("+-") not in ("inf", "infinity", "nan"):
+                    report.error(node.span, f"{what}: the number {OUT_OF_RANGE} {got_node(node)}", "")
+                    return None
             except ValueError:
                 pass
     report.error(node.span, f"{what} must be a number {got_node(node)}", "")
