@@ -76,7 +76,11 @@ class MissionCPrinter(ExactPrinting, C99CodePrinter):
 
 
 def c_string(s: str) -> str:
-    """A C string literal for ``s`` (UTF-8 bytes, non-printables in octal)."""
+    """A C string literal for ``s`` (UTF-8 bytes, non-printables in octal;
+    ``"``, ``\\`` and ``?`` escaped, so no trigraph forms).  A NUL is refused: C
+    strings end there (the loader refuses control characters before this)."""
+    if "\0" in s:
+        raise CodegenError(f"the text {s!r} holds a NUL character, which a C string cannot hold")
     out = []
     for byte in s.encode("utf-8"):
         ch = chr(byte)
