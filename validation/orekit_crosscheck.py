@@ -25,6 +25,10 @@ noise, step, end, P0):
 * covariance: P <- Phi P Phi' + Qd in numpy, Qd by Simpson's rule on
   Phi(t_k+1, s) G q G' Phi(t_k+1, s)' (Phi from Orekit at the step's ends and
   midpoint), then sequential scalar Kalman updates in Joseph form in numpy,
+  carried in extended precision (numpy.longdouble; 80-bit on x86-64 Linux):
+  from a 1 km prior to a 0.2 m posterior the double-precision update forms
+  themselves scatter by a few 1e-7 (Joseph against the standard form), so
+  the reference keeps more digits than the tool it checks,
   with the library sensors' noise: range variance 1e-6 rho sigma^2 with
   sigma = 3 m (lib:sensors/two_way_range, litton_cc121), range-rate sigma
   1 mm/s (lib:sensors/range_rate, generic_doppler).
@@ -66,6 +70,7 @@ class Run:
     sig_v: np.ndarray             # (T, 3) RIC velocity 1-sigma, m/s
     updates: list                 # [(t, sensor, station, residual_sigma)] in processing order
     r: np.ndarray | None = None   # (T, 3) nominal inertial position
+    sites: np.ndarray | None = None  # (T, 2, 6) inertial position and velocity of station_a, station_b
 
 
 def run_lincov(mission, integrator: str) -> Run:
@@ -76,8 +81,10 @@ def run_lincov(mission, integrator: str) -> Run:
     log = res.measurements
     ups = [(float(t), s.split(".")[1], str(o), float(rs))
            for t, s, o, rs, k in zip(log.time, log.sensor, log.target, log.residual_sigma, log.taken) if k]
+    sites = np.stack([np.concatenate([res.nominal(f"{n}.r"), res.nominal(f"{n}.v")], axis=1)
+                      for n in ("station_a", "station_b")], axis=1)
     return Run(res.time, res.sigma("sat.r", frame="ric(sat)"), res.sigma("sat.v", frame="ric(sat)"),
-               ups, res.nominal("sat.r"))
+               ups, res.nominal("sat.r"), sites)
 
 
 # --------------------------------------------------------------------------- Orekit side
@@ -145,7 +152,7 @@ def make_earth_frame(parent, epoch, rate: float):
 
 
 def run_orekit(mission, scales, variant: str) -> Run:
-    from jpype import JArray, JDouble
+    from jpype import JArray
     from org.hipparchus.analysis.differentiation import Gradient
     from org.hipparchus.geometry.euclidean.threed import FieldVector3D, Vector3D
     from org.hipparchus.ode.nonstiff import DormandPrince853Integrator
@@ -204,7 +211,7 @@ def run_orekit(mission, scales, variant: str) -> Run:
     def gradient_row(value):
         return np.array(list(value.getGradient()))
 
-    def sensitivities(topo, station, s, r, v, t):
+    def sensitivities(topo, station, s, r, v):
         if variant == "geometric":
             g = [Gradient.variable(6, k, float(x)) for k, x in enumerate(np.r_[r, v])]
             fr = FieldVector3D(g[0], g[1], g[2])
@@ -224,18 +231,29 @@ def run_orekit(mission, scales, variant: str) -> Run:
     def ric_sigma(P, s):
         rot = LOFType.QSW.rotationFromInertial(s.getPVCoordinates(gcrf))  # Q radial, S along, W normal
         M = np.array([list(row) for row in rot.getMatrix()])
+        P = P.astype(float)
         cr = M @ P[:3, :3] @ M.T
         cv = M @ P[3:, 3:] @ M.T
         return np.sqrt(np.maximum(np.diag(cr), 0)), np.sqrt(np.maximum(np.diag(cv), 0))
 
-    P = np.diag(initial_variances(mission))
+    LD = np.longdouble  # extended precision for the covariance (see the module docstring)
+    P = np.diag(initial_variances(mission)).astype(LD)
     q = np.diag(sat.process_noise_velocity)
-    GqG = np.zeros((6, 6)); GqG[3:, 3:] = q
+    GqG = np.zeros((6, 6), dtype=LD); GqG[3:, 3:] = q
 
     times = simulation_times(sim.start, sim.end, step)
     every = sim.output_every
+    def site_pv(date):
+        out = []
+        for _, topo, _, _ in stations:
+            pv = topo.getPVCoordinates(date, gcrf)
+            out.append([pv.getPosition().getX(), pv.getPosition().getY(), pv.getPosition().getZ(),
+                        pv.getVelocity().getX(), pv.getVelocity().getY(), pv.getVelocity().getZ()])
+        return out
+
     s, r, v, S0 = at(times[0])
     out_t, out_r, out_v, out_pos, ups = [times[0]], [], [], [r], []
+    out_sites = [site_pv(s.getDate())]
     sr, sv = ric_sigma(P, s); out_r.append(sr); out_v.append(sv)
     S_prev = S0
     schedules = []
@@ -248,8 +266,8 @@ def run_orekit(mission, scales, variant: str) -> Run:
         _, _, _, Sm = at(0.5 * (t0 + t1))
         s, r, v, S1 = at(t1)
         inv0 = np.linalg.inv(S_prev)
-        phi = S1 @ inv0                         # Phi(t1, t0)
-        phi_m = S1 @ np.linalg.inv(Sm)          # Phi(t1, tm)
+        phi = (S1 @ inv0).astype(LD)                         # Phi(t1, t0)
+        phi_m = (S1 @ np.linalg.inv(Sm)).astype(LD)          # Phi(t1, tm)
         dt = t1 - t0
         Qd = dt / 6.0 * (phi @ GqG @ phi.T + 4.0 * phi_m @ GqG @ phi_m.T + GqG)
         P = phi @ P @ phi.T + Qd
@@ -266,24 +284,25 @@ def run_orekit(mission, scales, variant: str) -> Run:
                 rows = {}
                 for name, topo, station, mask in stations:
                     if topo.getElevation(Vector3D(*r), gcrf, s.getDate()) > mask:
-                        rows[name] = sensitivities(topo, station, s, r, v, t1)
+                        rows[name] = sensitivities(topo, station, s, r, v)
             for name, *_ in stations:
                 if name not in rows:
                     continue
                 value, h = rows[name][0 if kind == "ranging" else 1]
+                h = h.astype(LD)
                 R = 1e-6 * value * RANGE_SIGMA ** 2 if kind == "ranging" else RANGE_RATE_SIGMA ** 2
                 U = P @ h
-                s2 = float(h @ U)
+                s2 = h @ U
                 K = U / (s2 + R)
-                IKH = np.eye(6) - np.outer(K, h)
+                IKH = np.eye(6, dtype=LD) - np.outer(K, h)
                 P = IKH @ P @ IKH.T + R * np.outer(K, K)  # Joseph form
                 P = 0.5 * (P + P.T)
                 ups.append((float(t1), kind, name, float(np.sqrt(s2))))
         # outputs (docs/SEMANTICS.md): every boundary >= last output + every, and the end
         if every is None or t1 >= out_t[-1] + every - 1e-9 or t1 == times[-1]:
-            out_t.append(t1); out_pos.append(r)
+            out_t.append(t1); out_pos.append(r); out_sites.append(site_pv(s.getDate()))
             sr, sv = ric_sigma(P, s); out_r.append(sr); out_v.append(sv)
-    return Run(np.array(out_t), np.array(out_r), np.array(out_v), ups, np.array(out_pos))
+    return Run(np.array(out_t), np.array(out_r), np.array(out_v), ups, np.array(out_pos), np.array(out_sites))
 
 
 def initial_variances(mission) -> np.ndarray:
@@ -328,6 +347,9 @@ def compare(ref: Run, other: Run) -> dict:
         row["end_pos"] = (other.sig_r[-1] - ref.sig_r[-1]) / ref.sig_r[-1]
         if ref.r is not None and other.r is not None:
             row["nominal"] = float(np.max(np.linalg.norm(other.r - ref.r, axis=1)))
+            d = other.sites - ref.sites
+            row["site_r"] = float(np.max(np.linalg.norm(d[..., :3], axis=-1)))
+            row["site_v"] = float(np.max(np.linalg.norm(d[..., 3:], axis=-1)))
     if same_updates:
         a = np.array([u[3] for u in ref.updates]); b = np.array([u[3] for u in other.updates])
         row["resid"] = float(np.max(np.abs(b - a) / a))
@@ -341,8 +363,8 @@ def fmt(x):
 def table(rows: list[tuple[str, dict]], ref: Run) -> str:
     lines = [
         "| lincov run | vs Orekit sensitivities | updates (Orekit / lincov) | same times | "
-        "pos R | pos I | pos C | vel R | vel I | vel C | prior residual sigma | nominal |r| diff (m) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "pos R | pos I | pos C | vel R | vel I | vel C | prior residual sigma | orbit (m) | sites (m, m/s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, row in rows:
         p, v = row.get("pos", [np.nan] * 3), row.get("vel", [np.nan] * 3)
@@ -350,7 +372,7 @@ def table(rows: list[tuple[str, dict]], ref: Run) -> str:
             f"| {label[0]} | {label[1]} | {row['updates'][0]} / {row['updates'][1]} | "
             f"{'yes' if row['same_updates'] else 'no'} | "
             + " | ".join(fmt(x) for x in (*p, *v)) + f" | {fmt(row['resid']) if 'resid' in row else '-'} | "
-            f"{row['nominal']:.3f} |"
+            f"{row['nominal']:.3f} | {row['site_r']:.1e}, {row['site_v']:.1e} |"
         )
     return "\n".join(lines)
 
@@ -370,7 +392,7 @@ def main(argv=None) -> int:
     ap.add_argument("--markdown", help="write the agreement table to this file")
     ap.add_argument("--step", type=float, help="override the mission's step (s), for a convergence check")
     ap.add_argument("--integrators", default="stm,rk4", help="lincov integrators to compare (default stm,rk4)")
-    ap.add_argument("--tolerance", type=float, default=1e-5,
+    ap.add_argument("--tolerance", type=float, default=1e-6,
                     help="max relative sigma difference allowed for lincov stm vs Orekit (geometric)")
     args = ap.parse_args(argv)
 
@@ -405,8 +427,8 @@ def main(argv=None) -> int:
     step = mission.simulation.phases[0][1]
     head = (f"Mission `{Path(args.mission).name}` (step {step:g} s); {versions}; lincov {lincov.__version__} at {git_commit()}; "
             f"Java {java_version()}.\nMax over all output times of |sigma_lincov - sigma_Orekit| / sigma_Orekit "
-            f"per RIC component; prior residual sigma sqrt(h'Ph) over all updates; nominal: max position "
-            f"difference of the reference trajectories.")
+            f"per RIC component; prior residual sigma: the same for sqrt(h'Ph) over all updates; orbit: max "
+            f"distance between the two nominal orbits; sites: max station position and velocity difference.")
     for integ, why in failed.items():
         md += f"\n\nlincov `{integ}` did not finish: {why}"
     print(head); print(); print(md)
