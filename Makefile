@@ -4,8 +4,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 TSTAMP := $(VENV)/.installed-test
+VSTAMP := $(VENV)/.installed-validation
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench validate lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +20,10 @@ $(TSTAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,bench,studies]'
 	touch $@ $(STAMP)
 
+$(VSTAMP): $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[validation]'
+	touch $@ $(STAMP)
+
 demo: $(STAMP)
 	$(BIN)/lincov run examples/shuttle/mission.yaml -o out
 
@@ -28,6 +33,11 @@ test: $(TSTAMP)
 
 bench: $(TSTAMP)
 	$(BIN)/python benchmarks/run.py
+
+# cross-check against Orekit (validation/README.md); needs a JDK (java 11+), about a minute
+validate: $(VSTAMP)
+	mkdir -p out
+	$(BIN)/python validation/orekit_crosscheck.py --markdown out/validation.md
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

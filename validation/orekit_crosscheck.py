@@ -89,9 +89,15 @@ def run_lincov(mission, integrator: str) -> Run:
 
 # --------------------------------------------------------------------------- Orekit side
 def start_orekit():
-    import orekit_jpype
-
-    orekit_jpype.initVM()
+    try:
+        import orekit_jpype
+    except ImportError:
+        sys.exit("orekit-jpype is not installed: `make validate` installs it (pip install -e '.[validation]')")
+    try:
+        orekit_jpype.initVM()
+    except Exception as exc:  # JPype: no JVM found
+        sys.exit(f"cannot start a Java VM ({exc}); install a JDK 11+ (Debian: openjdk-17-jdk-headless) "
+                 "or set JAVA_HOME")
     from java.util import ArrayList
     from java.util.function import BiFunction
     from jpype import JImplements, JOverride
