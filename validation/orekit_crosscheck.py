@@ -384,12 +384,16 @@ def table(rows: list[tuple[str, dict]], ref: Run) -> str:
 
 
 def git_commit() -> str:
+    """The last commit that touched src/ (what lincov computes), and the checkout's HEAD."""
+    def git(*a):
+        return subprocess.run(["git", *a], cwd=HERE.parent, capture_output=True, text=True, check=True).stdout.strip()
+
     try:
-        c = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True, check=True)
-        d = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=HERE.parent, capture_output=True, text=True)
-        return c.stdout.strip() + (" (src modified)" if d.stdout.strip() else "")
-    except Exception:  # noqa: BLE001
-        return "unknown"
+        src, head = git("log", "-1", "--format=%h", "--", "src"), git("rev-parse", "--short", "HEAD")
+        dirty = " (src modified)" if git("status", "--porcelain", "--", "src") else ""
+        return f"src {src}{dirty}, HEAD {head}"
+    except Exception:  # noqa: BLE001  (not a git checkout)
+        return "unknown commit"
 
 
 def main(argv=None) -> int:
