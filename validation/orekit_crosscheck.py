@@ -180,7 +180,7 @@ def run_orekit(mission, scales, variant: str) -> Run:
     (_, step), = sim.phases
     gcrf = Frame.getRoot()
     epoch = AbsoluteDate(2026, 1, 1, 0, 0, 0.0, scales.getTAI())  # any epoch: lincov time is t - epoch
-    body_frame, _spin = make_earth_frame(gcrf, epoch, rate)
+    body_frame, _spin = make_earth_frame(gcrf, epoch, rate)  # _spin: keep the Python provider alive
     shape = OneAxisEllipsoid(earth.radius, 0.0, body_frame)  # flattening 0: lincov's sphere
     eop = scales.getUT1(IERSConventions.IERS_2010, True).getEOPHistory()
 
@@ -366,7 +366,7 @@ def fmt(x):
     return f"{x:.1e}"
 
 
-def table(rows: list[tuple[str, dict]], ref: Run) -> str:
+def table(rows: list[tuple[tuple[str, str], dict]]) -> str:
     lines = [
         "| lincov run | vs Orekit sensitivities | updates (Orekit / lincov) | same times | "
         "pos R | pos I | pos C | vel R | vel I | vel C | prior residual sigma | orbit (m) | sites (m, m/s) |",
@@ -433,7 +433,7 @@ def main(argv=None) -> int:
 
     rows = [((f"`{i}`", v), compare(runs[v], lin[i])) for v in ("geometric", "orekit-meas") for i in lin]
     rows.append((("Orekit geometric", "orekit-meas"), compare(runs["orekit-meas"], runs["geometric"])))
-    md = table(rows, runs["geometric"])
+    md = table(rows)
     step = mission.simulation.phases[0][1]
     head = (f"Mission `{Path(args.mission).name}` (step {step:g} s); {versions}; lincov {lincov.__version__} at {git_commit()}; "
             f"Java {java_version()}.\nMax over all output times of |sigma_lincov - sigma_Orekit| / sigma_Orekit "
