@@ -1,14 +1,12 @@
 """The Orekit cross-check of validation/ (docs/VALIDATION.md) stays runnable.
 
-CI does not run Orekit (a JVM, about 30 s); these tests keep the mission and
-the script's lincov-side helpers from rotting as the language changes. Set
-LINCOV_VALIDATE=1 (with orekit-jpype and a JDK installed) to run the whole
-cross-check here too.
+The whole cross-check (about 30 s on a JVM) runs in the test suite too:
+orekit-jpype is a test dependency and .ci/run installs a Java runtime where
+the machine has none; only a machine without `java` skips it, and says so.
 """
 from __future__ import annotations
 
-import importlib.util
-import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -34,7 +32,6 @@ def test_mission_formulates_with_the_layout_the_script_assumes():
     assert t[0] == 0.0 and t[-1] == 17030.0 and len(t) == 1704
 
 
-@pytest.mark.skipif(os.environ.get("LINCOV_VALIDATE") != "1" or importlib.util.find_spec("orekit_jpype") is None,
-                    reason="the Orekit cross-check runs with `make validate` (or LINCOV_VALIDATE=1)")
+@pytest.mark.skipif(shutil.which("java") is None, reason="no Java runtime on PATH (.ci/run installs one)")
 def test_orekit_crosscheck_passes(tmp_path):
     assert oc.main(["--integrators", "stm", "--markdown", str(tmp_path / "v.md")]) == 0
