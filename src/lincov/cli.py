@@ -42,8 +42,34 @@ class _Group(click.Group):
         "report": ("lincov.analysis.cli_studies", "report_command"),
     }
 
+    #: the first paragraph of each lazy command's help, so that `lincov --help`
+    #: imports none of them (tests/cli/test_cli_start.py checks each against the command's own)
+    SHORT_HELP = {
+        "plot": "Plot output expressions of a saved results file.",
+        "budget": "Error budget of MISSION: each error source's part of the variance (frozen gains).",
+        "montecarlo": "Monte Carlo validation of MISSION's covariance: sample against predicted variance.",
+        "report": "One self-contained HTML report of a mission (run here) or of a results file.",
+    }
+
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(set(super().list_commands(ctx)) | set(self.LAZY))
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """click's command list, with the lazy commands' help taken from SHORT_HELP."""
+        from click.utils import make_default_short_help
+
+        names = self.list_commands(ctx)
+        limit = formatter.width - 6 - max(len(n) for n in names)
+        rows = []
+        for name in names:
+            if name in self.LAZY and name in self.SHORT_HELP:
+                rows.append((name, make_default_short_help(self.SHORT_HELP[name], limit)))
+                continue
+            cmd = self.get_command(ctx, name)
+            if cmd is not None and not cmd.hidden:
+                rows.append((name, cmd.get_short_help_str(limit)))
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
 
     def get_command(self, ctx: click.Context, name: str):
         if name in self.LAZY:

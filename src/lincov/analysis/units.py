@@ -11,16 +11,13 @@ from __future__ import annotations
 
 from lincov import expr as X
 
-_UREG = None
 
 
 def _ureg():
-    global _UREG
-    if _UREG is None:
-        import pint
+    """lincov's one unit registry (spec.quantities)."""
+    from lincov.spec.quantities import UREG
 
-        _UREG = pint.UnitRegistry()
-    return _UREG
+    return UREG
 
 
 _NOMINAL = {"r": "m", "v": "m/s", "a": "m/s^2", "S": "m/s^2"}

@@ -88,4 +88,6 @@ def run_problem_ada(problem: Problem, progress=None):
     """Generate, compile (cached), run and read: the Result of ``problem`` on the ada backend."""
     if not gnat_available():
         raise BackendError(MISSING, 2)
-    return run_and_read(compile_cached_ada(generate_ada(problem)), progress=progress)
+    from lincov.codegen.program import generate_cached
+
+    return run_and_read(compile_cached_ada(generate_cached(problem, "ada")), progress=progress)

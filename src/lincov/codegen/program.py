@@ -99,5 +99,44 @@ def run_problem(problem: Problem, lang: str = "c", progress=None):
         raise CodegenError(f"unknown target language {lang!r}; available: {', '.join(LANGS)}")
     if not compiler_available():
         raise BackendError("no C compiler (cc) found on PATH; use the numpy backend", 2)
+    return run_and_read(compile_cached(generate_cached(problem, "c")), progress=progress)
+
+
+def problem_fingerprint(problem: Problem, lang: str) -> str | None:
+    """sha256 of the Problem's pickle, the target and lincov's version: two runs
+    of an unchanged mission give the same fingerprint (pickles of the same
+    Problem are byte-identical across processes: tests/codegen/test_codegen_cache.py);
+    ``None`` when the Problem cannot be pickled."""
+    import hashlib
+    import pickle
+
+    try:
+        data = pickle.dumps(problem, protocol=5)
+    except (pickle.PicklingError, TypeError, AttributeError, RecursionError):
+        return None
+    return hashlib.sha256(data + f"|{lang}|{version()}".encode()).hexdigest()
+
+
+def generate_cached(problem: Problem, lang: str = "c") -> dict[str, str]:
+    """``generate(problem, lang)``, kept in the cache by the Problem's
+    fingerprint: an unchanged mission skips SymPy's CSE and printing."""
+    import json
+
+    from lincov.results.atomic import write_text
+
+    key = problem_fingerprint(problem, lang)
+    path = cache_dir() / "sources" / f"{key}.json" if key else None
+    if path is not None:
+        try:
+            files = json.loads(path.read_text(encoding="utf-8"))
+            if isinstance(files, dict) and all(isinstance(v, str) for v in files.values()):
+                return files
+        except (OSError, ValueError):
+            pass
     files = generate(problem, lang)
-    return run_and_read(compile_cached(files), progress=progress)
+    if path is not None:
+        try:
+            write_text(path, json.dumps(files))
+        except OSError:  # a read-only cache: generate every time
+            pass
+    return files

@@ -17,20 +17,15 @@ from lincov.spec.mission import Manifestation, Mission, SensorDef
 
 def si_units(units: str) -> str:
     """Printable SI units of an error term's declared units ("ppm" -> "1", "km" -> "m")."""
-    import pint
+    from lincov.spec.quantities import UREG  # lincov's one unit registry
 
-    global _UREG
-    if _UREG is None:
-        _UREG = pint.UnitRegistry()
     try:
-        q = _UREG.Quantity(1.0, units).to_base_units()
+        q = UREG.Quantity(1.0, units).to_base_units()
     except Exception:  # units were validated by spec; keep what was written if pint cannot say
         return units
     text = f"{q.units:~}".replace(" ", "")
     return text or "1"
 
-
-_UREG = None
 
 
 def is_coupled(sensor: SensorDef, manifestation: Manifestation) -> bool:

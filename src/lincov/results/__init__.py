@@ -2,14 +2,26 @@
 
 ``open_results(path)`` reads a NetCDF file written by :meth:`Result.to_netcdf`,
 or a generated program's binary results file (``lincov.results.binary``).
+The dataset module (xarray, pandas) is imported when first used, so the
+frame and file helpers of this package stay cheap for ``lincov check``.
 """
 from __future__ import annotations
 
-from lincov.results.dataset import HDF5_MAGIC, MeasurementLog, Result, open_netcdf
+_DATASET = ("Result", "MeasurementLog", "open_netcdf", "HDF5_MAGIC")
 
 
-def open_results(path) -> Result:
+def __getattr__(name: str):
+    if name in _DATASET:
+        from lincov.results import dataset
+
+        return getattr(dataset, name)
+    raise AttributeError(f"module 'lincov.results' has no attribute {name!r}")
+
+
+def open_results(path):
     """Open a results file: NetCDF (HDF5 signature) or a generated program's binary file."""
+    from lincov.results.dataset import HDF5_MAGIC, open_netcdf
+
     with open(path, "rb") as f:
         magic = f.read(len(HDF5_MAGIC))
     if magic == HDF5_MAGIC:

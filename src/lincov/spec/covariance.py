@@ -425,13 +425,19 @@ def _psd_by_blocks(C, tol: float = 1e-9) -> bool:
     Computations, 4.2) and falls back to ``eigh`` when that fails.
     O(sum of block sizes cubed) instead of O(n^3) for the whole matrix.
     """
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
     nz = C != 0
     np.fill_diagonal(nz, False)
     if not nz.any():
         return True
+    if len(C) <= 300:  # small: one factorization of the whole matrix is cheaper than finding blocks
+        try:
+            np.linalg.cholesky(C + tol * np.eye(len(C)))
+            return True
+        except np.linalg.LinAlgError:
+            pass
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
     count, labels = connected_components(csr_matrix(nz), directed=False)
     for b in range(count):
         idx = np.flatnonzero(labels == b)

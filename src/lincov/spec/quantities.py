@@ -17,7 +17,17 @@ from lincov.spec.diagnostics import Report, got
 from lincov.spec.source import YNode, YScalar, YSeq
 
 #: the one unit registry of lincov
-UREG = pint.UnitRegistry()
+def _registry() -> pint.UnitRegistry:
+    """pint's registry, its parsed definitions cached on disk (pint's own
+    ``cache_folder``: ten times quicker to start); in memory when the cache
+    directory cannot be used."""
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except Exception:  # an unwritable or foreign cache directory: parse the definitions
+        return pint.UnitRegistry()
+
+
+UREG = _registry()
 # one millionth / thousandth of standard gravity (9.80665 m/s^2, CGPM 1901), for
 # accelerometer biases written as in data sheets
 UREG.define("micro_g = 1e-6 * g_0 = ug_0")

@@ -1,0 +1,54 @@
+"""The generated source is cached by a fingerprint of the Problem (issue 12):
+a second run of an unchanged mission skips generation; any change to the
+Problem, the target or lincov's version makes a new entry."""
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import lincov
+from lincov.codegen import program
+
+MISSION = Path(__file__).parents[1] / "security" / "missions" / "base.yaml"
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setattr(program, "cache_dir", lambda: tmp_path)
+    return tmp_path
+
+
+def test_the_fingerprint_is_the_same_in_another_process():
+    code = ("import lincov; from lincov.codegen.program import problem_fingerprint; "
+            f"print(problem_fingerprint(lincov.formulate(lincov.load({str(MISSION)!r})), 'c'))")
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+            for _ in range(2)]
+    here = program.problem_fingerprint(lincov.formulate(lincov.load(MISSION)), "c")
+    assert runs[0] == runs[1] == here and len(here) == 64
+
+
+@pytest.mark.parametrize("lang", ["c", "ada"])
+def test_a_second_generation_reads_the_cache(cache, monkeypatch, lang):
+    problem = lincov.formulate(lincov.load(MISSION))
+    first = program.generate_cached(problem, lang)
+    assert first == program.generate(problem, lang)
+
+    def not_again(*args, **kwargs):
+        raise AssertionError("generated again")
+
+    monkeypatch.setattr(program, "generate", not_again)
+    assert program.generate_cached(problem, lang) == first
+    assert len(list((cache / "sources").glob("*.json"))) == 1
+
+
+def test_a_changed_problem_or_target_is_a_new_entry(cache):
+    problem = lincov.formulate(lincov.load(MISSION))
+    keys = {program.problem_fingerprint(problem, "c"), program.problem_fingerprint(problem, "ada"),
+            program.problem_fingerprint(dataclasses.replace(problem, name="other"), "c")}
+    assert len(keys) == 3
+    renamed = program.generate_cached(dataclasses.replace(problem, name="other"), "c")
+    assert "other" in renamed["mission.c"]
