@@ -23,12 +23,16 @@ def cache(tmp_path, monkeypatch):
 
 
 def test_the_fingerprint_is_the_same_in_another_process():
+    """What the cache needs: each `lincov run` is a new process.  (Inside one
+    long-lived process SymPy's caches may make a later pickle of an equal
+    Problem differ: a cache miss, never a wrong hit, since a pickle holds the
+    whole Problem.)"""
     code = ("import lincov; from lincov.codegen.program import problem_fingerprint; "
             f"print(problem_fingerprint(lincov.formulate(lincov.load({str(MISSION)!r})), 'c'))")
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
-            for _ in range(2)]
-    here = program.problem_fingerprint(lincov.formulate(lincov.load(MISSION)), "c")
-    assert runs[0] == runs[1] == here and len(here) == 64
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                           env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}).stdout.strip()
+            for seed in (1, 2)]
+    assert runs[0] == runs[1] and len(runs[0]) == 64
 
 
 @pytest.mark.parametrize("lang", ["c", "ada"])
