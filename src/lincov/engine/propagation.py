@@ -35,7 +35,7 @@ class Propagator:
         self.k = [np.empty((n, n)) for _ in range(4)]
         self.Et = np.empty((n, n))
         self.work = np.empty((n, n))
-        self.Qd = np.empty((n, n))
+        self._cache = None  # (h, discrete(h)) when F and Q are constant
 
     def _lyap(self, E: np.ndarray, out: np.ndarray) -> np.ndarray:
         """``out = F E + E F' + Q`` (thesis eq. 2) for symmetric E."""
@@ -71,46 +71,167 @@ class Propagator:
         symmetrize(E, self.work)
 
     # ------------------------------------------------------------------ stm
-    def transition(self, h: float, s0, sm, s1) -> tuple[np.ndarray, list[np.ndarray]]:
-        """Phi over one step by RK4 of ``Phi' = F Phi, Phi(t) = I``: the diagonal
-        part (n,) and one dense matrix per coupled component of F."""
+    def _snapshots(self, s0, sm, s1):
         d = self.dyn
         snaps = []
         for s in (s0, sm, s1):
             d.set_stage(*s)
-            snaps.append((d.diag.copy(), [Fc.copy() for _, Fc in d.comps]))
-        (g0, C0), (gm, Cm), (g1, C1) = snaps
-        # scalar components: k1 = f0, k2 = fm (1 + h/2 k1), k3 = fm (1 + h/2 k2), k4 = f1 (1 + h k3)
-        a1 = g0
-        a2 = gm * (1.0 + 0.5 * h * a1)
-        a3 = gm * (1.0 + 0.5 * h * a2)
-        a4 = g1 * (1.0 + h * a3)
-        phi_diag = 1.0 + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        phis = []
+            snaps.append((d.diag.copy(), [Fc.copy() for _, Fc in d.comps], d.Q.copy()))
+        return snaps
+
+    def discrete(self, h: float, s0, sm, s1, qmask: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
+        """Phi and Qd over one step (SEMANTICS ``stm``): the diagonal part of Phi
+        (n,), one dense Phi block per coupled component of F, and the dense Qd
+        (with ``qmask`` (S, n, n), a stack of S parts: Qd of Q * qmask[s] each).
+
+        The step's generator is the fourth-order Magnus exponent of the
+        augmented system ``[[F, Q], [0, -F']]`` from the stage values at t,
+        t + h/2, t + h (Simpson weights plus the commutator term):
+        ``Omega = h/6 (F0 + 4 Fm + F1) + h^2/12 [dF, Fm]`` and
+        ``S = h/6 (Q0 + 4 Qm + Q1) - h^2/12 (W + W')``, ``W = Fm dQ - dF Qm``,
+        ``dF = F1 - F0``, ``dQ = Q1 - Q0``.  Then ``Phi = expm(Omega)`` and
+        ``Qd = int_0^1 expm(Omega s) S expm(Omega s)' ds`` (Van Loan), both by
+        scaling, Taylor series and doubling (:func:`exponential`).  Exact when
+        F and Q are constant over the step, whatever the step."""
+        c = self._cache
+        if self.dyn.constant and c is not None and c[0] == h and c[1] is qmask:
+            return c[2]
+        (g0, C0, Q0), (gm, Cm, Qm), (g1, C1, Q1) = self._snapshots(s0, sm, s1)
+        if qmask is not None:
+            Q0, Qm, Q1 = Q0 * qmask, Qm * qmask, Q1 * qmask
+        w = h / 6.0
+        cc = h * h / 12.0
+        om_diag = w * (g0 + 4.0 * gm + g1)
+        oms = []
+        dCs = []
         for F0, Fm, F1 in zip(C0, Cm, C1):
-            eye = np.eye(F0.shape[0])
-            k1 = F0
-            k2 = Fm @ (eye + 0.5 * h * k1)
-            k3 = Fm @ (eye + 0.5 * h * k2)
-            k4 = F1 @ (eye + h * k3)
-            phis.append(eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
+            dF = F1 - F0
+            dCs.append(dF)
+            oms.append(w * (F0 + 4.0 * Fm + F1) + cc * (dF @ Fm - Fm @ dF))
+        idx = [i for i, _ in self.dyn.comps]
+        S = w * (Q0 + 4.0 * Qm + Q1)
+        if not self.dyn.constant:
+            W = _bd_apply(gm, idx, Cm, Q1 - Q0) - _bd_apply(g1 - g0, idx, dCs, Qm)
+            W += np.swapaxes(W, -1, -2)
+            W *= cc
+            S -= W
+        out = exponential(om_diag, idx, oms, S)
+        if self.dyn.constant:
+            self._cache = (h, qmask, out)
+        return out
+
+    def transition(self, h: float, s0, sm, s1) -> tuple[np.ndarray, list[np.ndarray]]:
+        """Phi over one step (:meth:`discrete`): the diagonal part (n,) and one
+        dense matrix per coupled component of F."""
+        phi_diag, phis, _ = self.discrete(h, s0, sm, s1)
         return phi_diag, phis
 
     def stm(self, E: np.ndarray, h: float, s0, sm, s1) -> None:
         """``E <- Phi E Phi' + Qd``, symmetrized (SEMANTICS ``stm``)."""
-        phi_diag, phis = self.transition(h, s0, sm, s1)
-        B = self.work
-        # B = Phi E, component by component
-        np.multiply(phi_diag[:, None], E, out=B)
-        for (idx, _), P in zip(self.dyn.comps, phis):
-            B[idx] = P @ E[idx]
-        # E = B Phi'
-        np.multiply(B, phi_diag[None, :], out=E)
-        for (idx, _), P in zip(self.dyn.comps, phis):
-            E[:, idx] = B[:, idx] @ P.T
-        # Qd: the rk4 step from E = 0 (SEMANTICS)
-        Qd = self.Qd
-        Qd.fill(0.0)
-        self.rk4(Qd, h, s0, sm, s1)
+        phi_diag, phis, Qd = self.discrete(h, s0, sm, s1)
+        _congruence(phi_diag, [i for i, _ in self.dyn.comps], phis, E, self.work)
         E += Qd
         symmetrize(E, self.work)
+
+
+#: the scaled generator's size bound and the Taylor degree of :func:`exponential`:
+#: with alpha(A) <= 1/8 the truncated terms are below 1e-18 relative (2^-13 / 14!)
+THETA = 0.125
+TAYLOR = 12
+
+
+def scaling(alpha: float) -> int:
+    """The number s of doublings: the least s >= 0 with alpha / 2^s <= THETA
+    (0 when alpha is not finite: the non-finite values then reach the PSD check)."""
+    s = 0
+    if not np.isfinite(alpha):
+        return 0
+    while alpha > THETA * 2.0 ** s:
+        s += 1
+    return s
+
+
+def size_estimate(diag: np.ndarray, comps: list[np.ndarray]) -> float:
+    """``alpha = max(||A^4||^(1/4), ||A^5||^(1/5))`` (infinity norm) of the
+    block-diagonal A (Al-Mohy and Higham 2009: it bounds the Taylor tail
+    better than ||A|| for the non-normal position/velocity coupling)."""
+    a = 0.0
+    if diag.size:
+        d2 = diag * diag
+        d4 = d2 * d2
+        d5 = d4 * diag
+        a = max(float(np.max(np.abs(d4))) ** 0.25, float(np.max(np.abs(d5))) ** 0.2)
+    for M in comps:
+        M2 = M @ M
+        M4 = M2 @ M2
+        M5 = M4 @ M
+        n4 = float(np.max(np.sum(np.abs(M4), axis=1)))
+        n5 = float(np.max(np.sum(np.abs(M5), axis=1)))
+        a = max(a, n4 ** 0.25, n5 ** 0.2)
+    return a
+
+
+def _bd_apply(diag: np.ndarray, idx: list, comps: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+    """``A @ X`` (X (..., n, n)) for the block-diagonal A given by ``diag`` (every row) with the
+    component blocks ``comps`` on the index sets ``idx`` overriding their rows."""
+    Y = diag[:, None] * X
+    for i, M in zip(idx, comps):
+        Y[..., i, :] = M @ X[..., i, :]
+    return Y
+
+
+def _congruence(diag: np.ndarray, idx: list, comps: list[np.ndarray], X: np.ndarray, work: np.ndarray) -> None:
+    """``X <- A X A'`` in place (X (..., n, n)) for the block-diagonal A (``work`` a scratch like X)."""
+    np.multiply(diag[:, None], X, out=work)
+    for i, M in zip(idx, comps):
+        work[..., i, :] = M @ X[..., i, :]
+    np.multiply(work, diag[None, :], out=X)
+    for i, M in zip(idx, comps):
+        X[..., :, i] = work[..., :, i] @ M.T
+
+
+def exponential(om_diag: np.ndarray, idx: list, oms: list[np.ndarray], S: np.ndarray
+                ) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
+    """``Phi = expm(Omega)`` and ``Qd = int_0^1 expm(Omega s) S expm(Omega s)' ds``
+    for the block-diagonal Omega (``om_diag`` on every row, dense blocks
+    ``oms`` on the index sets ``idx``) and the symmetric S.
+
+    Scaling and doubling: with ``A = Omega / 2^s`` (:func:`scaling` of
+    :func:`size_estimate`) and ``B = S / 2^s``, ``Phi_0 = sum_k A^k / k!`` and
+    ``Qd_0 = sum_k L^k(B) / (k+1)!``, ``L(X) = A X + X A'`` (k <= TAYLOR,
+    Horner form), then s times ``Qd <- Phi Qd Phi' + Qd``, ``Phi <- Phi Phi``
+    (the exact doubling of both integrals).  A PSD S gives a PSD Qd: every
+    doubling adds a congruence of a PSD matrix to it."""
+    s = scaling(size_estimate(om_diag, oms))
+    f = 2.0 ** -s
+    a_diag = om_diag * f
+    As = [M * f for M in oms]
+    B = S * f
+    # Phi_0 by Horner: P <- I + A P / k, k = TAYLOR .. 1
+    p_diag = np.ones_like(a_diag)
+    for k in range(TAYLOR, 0, -1):
+        p_diag = 1.0 + a_diag * p_diag / k
+    phis = []
+    for A in As:
+        eye = np.eye(A.shape[0])
+        P = eye.copy()
+        for k in range(TAYLOR, 0, -1):
+            P = eye + (A @ P) / k
+        phis.append(P)
+    # Qd_0 by Horner: T <- B + L(T) / (k + 1), k = TAYLOR .. 1
+    T = B.copy()
+    for k in range(TAYLOR, 0, -1):
+        Y = _bd_apply(a_diag, idx, As, T)
+        Y += np.swapaxes(Y, -1, -2)
+        Y /= k + 1
+        T = B + Y
+    work = np.empty_like(T)
+    for _ in range(s):
+        X = T.copy()
+        _congruence(p_diag, idx, phis, X, work)
+        T = X + T
+        T = 0.5 * (T + np.swapaxes(T, -1, -2))
+        p_diag = p_diag * p_diag
+        phis = [P @ P for P in phis]
+    return p_diag, phis, T

@@ -9,7 +9,7 @@ analysis):
   step of ``E' = F E + E F' + Q`` is affine in E, ``E <- M(E) + R(Q)``, so a
   source's part propagates by the same linear map M plus its own share of Q
   (the same RK4 with Q restricted to the source's rows and columns);
-  ``stm``: ``E <- Phi E Phi' + Qd``, Qd split the same way;
+  ``stm``: ``E <- Phi E Phi' + Qd``, Qd linear in Q and split the same way;
 * update (thesis 2.3.2, Joseph form with the frozen gain w_hat of the full
   run): ``E_s <- (I - w_hat b') E_s (I - w_hat b')' + [alpha2 w_hat w_hat']``,
   the last term only for the source that is that measurement's noise.
@@ -164,7 +164,7 @@ class _Stack:
 
 
 def dense_transition(prop: Propagator, h: float, s0, sm, s1) -> np.ndarray:
-    """Phi over one step (the engine's RK4 of ``Phi' = F Phi``) as a dense (n, n) matrix."""
+    """Phi over one step (``Propagator.discrete``, SEMANTICS ``stm``) as a dense (n, n) matrix."""
     phi_diag, phis = prop.transition(h, s0, sm, s1)
     Phi = np.diag(phi_diag)
     for c, P in zip(prop.dyn.components, phis):
@@ -210,9 +210,10 @@ def propagate_sources(rec: Recording, E0: np.ndarray, qmask: np.ndarray, meas_so
         h = times[k + 1] - times[k]
         s0, sm, s1 = rec.stages[k]
         if stm:
-            # SEMANTICS stm: E <- Phi E Phi' + Qd, Qd the rk4 step from E = 0
+            # SEMANTICS stm: E_s <- Phi E_s Phi' + Qd_s, Qd_s that of the source's share of Q
+            # (Qd is linear in Q, so the parts add up to the run's Qd)
             Phi = dense_transition(rec.propagator, h, s0, sm, s1)
-            Qd = stack.rk4(np.zeros_like(X), h, s0, sm, s1)
+            Qd = rec.propagator.discrete(h, s0, sm, s1, qmask=stack.qmask)[2]
             X = Phi[None] @ X @ Phi.T[None] + Qd
             X = 0.5 * (X + X.transpose(0, 2, 1))
         else:
@@ -231,11 +232,11 @@ def propagate_sources(rec: Recording, E0: np.ndarray, qmask: np.ndarray, meas_so
 
 
 def transitions(rec: Recording) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """Per step: the dense discrete transition Phi (RK4 of ``Phi' = F Phi``) and
-    the process-noise covariance Qd (the rk4 step of the Lyapunov equation from
-    E = 0, SEMANTICS ``stm``), from the same stage evaluations as the run."""
+    """Per step: the dense discrete transition Phi and the process-noise
+    covariance Qd of SEMANTICS ``stm`` (``Propagator.discrete``: matrix
+    exponential of the step's Magnus generator, Qd by Van Loan's integral, PSD
+    when Q is), from the same stage evaluations as the run."""
     prop = rec.propagator
-    n = rec.n
     times = rec.times
     cache = None
     for k in range(len(times) - 1):
@@ -245,8 +246,7 @@ def transitions(rec: Recording) -> Iterator[tuple[np.ndarray, np.ndarray]]:
             yield cache[1], cache[2]
             continue
         Phi = dense_transition(prop, h, s0, sm, s1)
-        Qd = np.zeros((n, n))
-        prop.rk4(Qd, h, s0, sm, s1)
+        Qd = prop.discrete(h, s0, sm, s1)[2].copy()
         if rec.dynamics.constant:
             cache = (h, Phi, Qd)
         yield Phi, Qd

@@ -263,7 +263,7 @@ class Simulation:
     end: float
     phases: tuple[Phase, ...]
     underweighting: float = 0.0
-    integrator: Literal["rk4", "stm"] = "rk4"
+    integrator: Literal["rk4", "stm"] = "stm"
     update: UpdateForm = "joseph"  # already resolved from "auto" by the formulation
     output_every: float | None = None  # None: every step
     covariance_times: tuple[float, ...] = ()

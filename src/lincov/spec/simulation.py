@@ -102,7 +102,7 @@ def build_simulation(ctx: Context, node: YNode | None, top_span: Span) -> Simula
     if uw is not None and uw < 0:
         r.error(m.get("underweighting").span, f"underweighting must not be negative (got {uw:g})", "beta_uw >= 0; 0 disables it")
         uw = None
-    integrator = V.enum(m.get("integrator"), INTEGRATORS, r, "integrator") if "integrator" in m.keys() else "rk4"
+    integrator = V.enum(m.get("integrator"), INTEGRATORS, r, "integrator") if "integrator" in m.keys() else "stm"
     update = V.enum(m.get("update"), UPDATES, r, "update") if "update" in m.keys() else "auto"
     every, cov_times = None, ()
     out = V.mapping(m.get("output"), r, "simulation output", SIM_OUTPUT)
