@@ -255,7 +255,9 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
         try:
             result = lincov.run(problem, backend=backend, progress=lambda f: bar.update(task, completed=f))
         except NumericalError as exc:
+            bar.stop()
             click.echo(f"lincov: numerical failure: {exc}", err=True)
+            _write_partial(exc.result, Path(out_dir))
             sys.exit(3)
         except CodegenError as exc:  # a Problem the generator refuses (a number no double holds, ...)
             click.echo(f"lincov: cannot generate the {backend} program: {exc}; the numpy backend may run it "
@@ -263,7 +265,15 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
             sys.exit(1)
         except BackendError as exc:
             if exc.exit_code == 3:  # the generated program's PSD check, or a crash by a signal
-                click.echo(f"lincov: numerical failure ({backend} backend): {exc.message}", err=True)
+                bar.stop()
+                from lincov.engine.psd import likely_causes
+
+                causes = "".join(f"\n  - {c}" for c in likely_causes(problem)) if exc.result is not None else ""
+                click.echo(f"lincov: numerical failure ({backend} backend): {exc.message}"
+                           + (f"\nlikely causes:{causes}" if causes else ""), err=True)
+                if exc.result is not None:
+                    exc.result.mark_incomplete(exc.message + (f"\nlikely causes:{causes}" if causes else ""))
+                _write_partial(exc.result, Path(out_dir))
                 sys.exit(3)
             click.echo(f"lincov: the {backend} backend could not run: {exc.message}", err=True)
             sys.exit(1)
@@ -292,6 +302,18 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
         for f in failed:
             click.echo(f"lincov: output not written: {f}", err=True)
         sys.exit(1)
+
+
+def _write_partial(result, out) -> None:
+    """Write the results of a run that stopped early (marked incomplete) and say so."""
+    if result is None:
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    path = result.to_netcdf(out / "results.nc")
+    t = result.time
+    upto = f"up to t = {t[-1]:g} s (the last good output time)" if t.size else "(no good output time)"
+    click.echo(f"lincov: INCOMPLETE results {upto} written to {path}; its attributes complete = 0 and "
+               "incomplete_reason say why; no output forms were written", err=True)
 
 
 @lincov.command()

@@ -134,7 +134,14 @@ def test_numerical_failure_exits_3_naming_time_and_block(case, programs, tmp_pat
         run_program(program_dir, tmp_path / "r.bin")
     assert exc.value.exit_code == 3
     assert f"numerical failure at t={ref.value.time:.9g} in block {ref.value.block}" in exc.value.message
-    assert not (tmp_path / "r.bin").exists() and not (tmp_path / "r.bin.tmp").exists()
+    # the run up to the last good output time is written (atomically), flagged incomplete,
+    # and agrees with the engine's partial result
+    assert (tmp_path / "r.bin").exists() and not (tmp_path / "r.bin.tmp").exists()
+    ra = read_binary(tmp_path / "r.bin")
+    assert not ra.complete and "not positive semi-definite" in ra.attrs["incomplete_reason"]
+    assert not ref.value.result.complete
+    assert np.all(ra.time < ref.value.time)
+    assert_parity(ra, ref.value.result)
 
 
 def test_lincov_run_with_the_ada_backend(programs):

@@ -61,3 +61,26 @@ def test_c_matches_numpy(case, programs, tmp_path):
     # progress reports: increasing fractions ending at 1
     assert fractions and fractions[-1] == 1.0
     assert all(a <= b for a, b in zip(fractions, fractions[1:]))
+
+
+@needs_cc
+def test_numerical_failure_keeps_the_good_part_flagged_incomplete(tmp_path):
+    # Q = -1 on a state that starts at zero variance: the variance is -1 at t = 1 s (exact,
+    # F = 0), so the run stops there; the engine's partial result is the reference.
+    base = EP.gauss_markov(tau=1e9, sigma=1.0, P0=0.0, dt=1.0, end=5.0)
+    problem = EP.problem("neg", base.states, base.groups, F=[], Q=[EP.block(0, 0, [[-1.0]])], P0=[[0.0]],
+                         sim=base.simulation)
+    from lincov.codegen import BackendError
+    from lincov.engine import NumericalError
+
+    with pytest.raises(NumericalError) as ref:
+        engine_run(problem)
+    (d,) = compile_all([generate(problem)])
+    with pytest.raises(BackendError) as exc:
+        run_program(d, tmp_path / "r.bin")
+    assert exc.value.exit_code == 3
+    assert (tmp_path / "r.bin").exists() and not (tmp_path / "r.bin.tmp").exists()
+    rc = read_binary(tmp_path / "r.bin")
+    assert not rc.complete and "t = 1 s" in rc.attrs["incomplete_reason"]
+    assert list(rc.time) == [0.0] == list(ref.value.result.time)
+    assert_parity(rc, ref.value.result)

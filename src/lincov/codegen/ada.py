@@ -359,7 +359,7 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Symmetric_Sum Mirror FX Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
     F0s Fms Q0s Qms Q1s Om Am Sg Qd X1 X2 P2 P4 P5 Bd_Mul Bd_Mul_Bd Bd_Norm
     Wh Consider_Index Lower_Stale Update N_Meas_Records Log_Measurement No_Index No_B Sched_Next
-    Measurements_At Numerical_Failure N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
+    Measurements_At Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
     Write_Header Run Mission Mission_Simulation Lincov_Runtime""".split()
 )
@@ -1224,8 +1224,14 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     add("")
 
     # ---- output
+    add(f"{I1}--  where the PSD check failed (State 0: it did not): Run then keeps the records so far,")
+    add(f"{I1}--  the run up to the last good output time, flagged by an 'F' record")
+    add(f"{I1}Failed_T : Long_Float := 0.0;")
+    add(f"{I1}Failed_State : Natural := 0;")
     add(f"{I1}procedure Numerical_Failure (T : Long_Float; State : Positive) is")
     add(f"{I1}begin")
+    add(f"{I2}Failed_T := T;")
+    add(f"{I2}Failed_State := State;")
     add(f"{I2}Fail (3, \"numerical failure at t=\" & Image_G9 (T) & \" in block \" & Group_Name (State_Group (State)).all")
     add(f"{I2}      & \" (state \" & State_Name (State).all & \"): covariance not positive semi-definite\");")
     add(f"{I1}end Numerical_Failure;")
@@ -1480,6 +1486,19 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     add(f"{I2}Put_Count ({'N_Cov_Records' if cs else '0'});")
     add(f"{I2}Close_Results;")
     add(f"{I2}Progress_Done;")
+    add(f"{I1}exception")
+    add(f"{I2}when Stop =>")
+    add(f"{I3}if Failed_State > 0 then  --  keep the good part, flagged (lincov/results/binary.py 'F')")
+    add(f"{I4}Put_Tag ('F');")
+    add(f"{I4}Put_F64 (Failed_T);")
+    add(f"{I4}Put_Index (Failed_State - 1);")
+    add(f"{I4}Put_Tag ('E');")
+    add(f"{I4}Put_Count (N_Output_Records);")
+    add(f"{I4}Put_Count ({'N_Meas_Records' if m.measurements else '0'});")
+    add(f"{I4}Put_Count ({'N_Cov_Records' if cs else '0'});")
+    add(f"{I4}Close_Results;")
+    add(f"{I3}end if;")
+    add(f"{I3}raise;")
     add(f"{I1}end Run;")
     add("")
     add("end Mission_Simulation;")

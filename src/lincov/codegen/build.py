@@ -36,6 +36,9 @@ class BackendError(RuntimeError):
         super().__init__(message)
         self.message = message
         self.exit_code = exit_code
+        #: on a numerical failure (exit 3): the results the program wrote up to its
+        #: last good output time, marked incomplete (or None)
+        self.result = None
 
 
 def version() -> str:
@@ -152,5 +155,10 @@ def run_and_read(program_dir, progress=None):
 
     with scratch_dir("run") as tmp:
         results = Path(tmp) / "results.bin"
-        run_program(program_dir, results, progress=progress)
+        try:
+            run_program(program_dir, results, progress=progress)
+        except BackendError as exc:
+            if exc.exit_code == 3 and results.exists():  # a PSD failure: the good part, flagged incomplete
+                exc.result = read_binary(results)
+            raise
         return read_binary(results)

@@ -27,16 +27,91 @@ class NumericalError(Exception):
 
     ``time`` (s) of the output at which the check failed, ``block`` the
     state group path (e.g. ``atlantis.r``) most involved, ``message`` the
-    explanation."""
+    explanation, ``causes`` the likely causes and their fixes
+    (:func:`likely_causes`); ``result`` (set by ``lincov.engine.run``) the
+    Result up to the last good output time, marked incomplete, or None."""
 
-    def __init__(self, time: float, block: str, message: str):
-        super().__init__(message)
+    def __init__(self, time: float, block: str, message: str, causes: tuple[str, ...] | list[str] = ()):
         self.time = float(time)
         self.block = block
         self.message = message
+        self.causes = tuple(causes)
+        self.result = None
+        super().__init__(self.full_message)
+
+    @property
+    def full_message(self) -> str:
+        """The message, then one line per likely cause."""
+        if not self.causes:
+            return self.message
+        return self.message + "\nlikely causes:" + "".join(f"\n  - {c}" for c in self.causes)
 
     def __reduce__(self):
-        return (type(self), (self.time, self.block, self.message))
+        return (type(self), (self.time, self.block, self.message, self.causes))
+
+
+def likely_causes(problem, noiseless: dict[int, float] | None = None) -> list[str]:
+    """The likely causes of a non-PSD covariance in ``problem``, each with its fix.
+
+    ``noiseless``: measurement index -> first time (s) it was taken with a
+    variance <= 0 (the engine tracks this; generated programs do not).
+    Checked: the integrator (``rk4``) and its step against the fastest
+    constant time constant of F, measurements whose variance is <= 0,
+    negative constant process noise, and an initial covariance with a
+    negative variance."""
+    sim = problem.simulation
+    out: list[str] = []
+    names = [s.path for s in problem.states]
+    steps = [ph.step for ph in sim.phases]
+    if sim.integrator == "rk4":
+        out.append("integrator: rk4 (the thesis's RK4 on E' = F E + E F' + Q) does not keep E positive "
+                   "semi-definite: its truncation error lands in the directions precise measurements pin down. "
+                   "Fix: remove `integrator: rk4` to use the exact default `stm`, or shorten the step.")
+        taus = []
+        for b in problem.F:
+            m, k = b.expr.shape
+            for i in range(min(m, k)):
+                if b.row0 + i == b.col0 + i:
+                    e = b.expr[i, i]
+                    if not getattr(e, "free_symbols", set()) and float(e) < 0.0:
+                        taus.append((-1.0 / float(e), names[b.row0 + i]))
+        if taus and steps:
+            tau, who = min(taus)
+            if max(steps) > 0.5 * tau:
+                out.append(f"step {max(steps):g} s is coarse against the {tau:g} s time constant of {who}: "
+                           f"rk4 needs a step below {0.5 * tau:g} s there. Fix: the default `stm` is exact for it "
+                           "at any step, or shorten the step.")
+    flagged = set()
+    for i, m in enumerate(problem.measurements):
+        v = m.variance
+        if not getattr(v, "free_symbols", set()) and float(v) <= 0.0:
+            flagged.add(i)
+            kind = "zero" if float(v) == 0.0 else "negative"
+            out.append(f"measurement {m.name} has a {kind} variance ({float(v):g}): a measurement with no noise "
+                       "makes the covariance singular, and rounding then makes it indefinite. "
+                       "Fix: give its `variance` a positive value.")
+    for i, t in sorted((noiseless or {}).items()):
+        if i in flagged:
+            continue
+        m = problem.measurements[i]
+        out.append(f"measurement {m.name} was taken with a variance <= 0 (first at t = {t:.9g} s): a measurement "
+                   "with no noise makes the covariance singular. Fix: make its `variance` positive over the whole run.")
+    for b in problem.Q:
+        m, k = b.expr.shape
+        for i in range(min(m, k)):
+            if b.row0 + i == b.col0 + i:
+                e = b.expr[i, i]
+                if not getattr(e, "free_symbols", set()) and float(e) < 0.0:
+                    out.append(f"the process noise of {names[b.row0 + i]} is negative ({float(e):g}). "
+                               "Fix: noise intensities are variances per second and must be >= 0.")
+    P0 = np.asarray(problem.P0, dtype=float)
+    for i in np.flatnonzero(np.diagonal(P0) < 0.0):
+        out.append(f"the initial variance of {names[i]} is negative ({P0[i, i]:g}). Fix: initial_covariance "
+                   "takes 1-sigma values or a covariance matrix that is positive semi-definite.")
+    if not out:
+        out.append("nothing in the mission stands out; a shorter step may help. If it persists with the default "
+                   "`stm` integrator, please report it with the mission.")
+    return out
 
 
 class PSDCheck:

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lincov.engine.psd import PSDCheck
+from lincov.engine.psd import NumericalError, PSDCheck, likely_causes
 from lincov.engine.schedule import covariance_boundaries
 from lincov.engine.stepping import Stepper
 from lincov.engine.updates import residual_sigma
@@ -28,7 +28,10 @@ from lincov.results import Result
 def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Result:
     """Run ``problem``; returns its Result.  ``progress(fraction)`` is called now
     and then.  Raises :class:`lincov.engine.NumericalError` when the
-    covariance fails the PSD check at an output time."""
+    covariance fails the PSD check at an output time; its ``result`` then
+    holds the run up to the last good output time, marked incomplete
+    (``complete = 0``, ``incomplete_reason``), and its message the likely
+    causes (:func:`lincov.engine.psd.likely_causes`)."""
     sim = problem.simulation
     n = problem.n
     st = Stepper(problem)
@@ -63,23 +66,48 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
     log_m: list[int] = []
     log_rs: list[float] = []
     log_taken: list[bool] = []
+    noiseless: dict[int, float] = {}  # measurement -> first time taken with variance <= 0
 
-    keep(0)
-    for k, stages, evs in st.steps(progress):
-        st.step(E, times[k + 1] - times[k], *stages)
-        if evs:
-            t = float(times[k + 1])
-            for ev in evs:
-                if ev.taken:
-                    rs = residual_sigma(update(E, ev.idx, ev.b, ev.alpha2))
-                else:
-                    rs = math.nan
-                log_t.append(t)
-                log_m.append(ev.meas)
-                log_rs.append(rs)
-                log_taken.append(ev.taken)
-        keep(k + 1)
+    try:
+        keep(0)
+        for k, stages, evs in st.steps(progress):
+            st.step(E, times[k + 1] - times[k], *stages)
+            if evs:
+                t = float(times[k + 1])
+                for ev in evs:
+                    if ev.taken:
+                        if not ev.alpha2 > 0.0:
+                            noiseless.setdefault(ev.meas, t)
+                        rs = residual_sigma(update(E, ev.idx, ev.b, ev.alpha2))
+                    else:
+                        rs = math.nan
+                    log_t.append(t)
+                    log_m.append(ev.meas)
+                    log_rs.append(rs)
+                    log_taken.append(ev.taken)
+            keep(k + 1)
+    except NumericalError as exc:
+        causes = likely_causes(problem, noiseless)
+        err = NumericalError(exc.time, exc.block, exc.message, causes)
+        partial = Result.from_arrays(**_arrays(problem, st, out_k[:vrow], variance[:vrow], times[cov_k[:crow]],
+                                               covs[:crow], log_t, log_m, log_rs, log_taken))
+        pairs.values = pairs.values[:vrow]
+        pairs.attach(partial)
+        partial.mark_incomplete(err.full_message)
+        err.result = partial
+        raise err from None
 
+    result = Result.from_arrays(**_arrays(problem, st, out_k, variance, times[cov_k], covs,
+                                          log_t, log_m, log_rs, log_taken))
+    pairs.attach(result)
+    return result
+
+
+def _arrays(problem: Problem, st: Stepper, out_k, variance, cov_time, covs, log_t, log_m, log_rs, log_taken) -> dict:
+    """The keyword arguments of ``Result.from_arrays`` for the outputs ``out_k``."""
+    sim = problem.simulation
+    times, nominal = st.times, st.nominal
+    names = [s.path for s in problem.states]
     objects = nominal.objects()
     nom = np.zeros((3, out_k.size, len(objects), 3))
     for p, name in enumerate(objects):
@@ -88,13 +116,13 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
     m_idx = np.asarray(log_m, dtype=int)
     sensors = np.asarray([m.sensor for m in meas] + [""], dtype=object)
     targets = np.asarray([m.target for m in meas] + [""], dtype=object)
-    result = Result.from_arrays(
+    return dict(
         time=times[out_k],
         states=names,
         units=[s.units for s in problem.states],
         consider=problem.consider,
         variance=variance,
-        cov_time=times[cov_k],
+        cov_time=cov_time,
         covariance=covs,
         cov_requested=np.asarray(sim.covariance_times, dtype=float),
         meas_time=np.asarray(log_t, dtype=float),
@@ -110,5 +138,3 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
         backend="numpy",
         spec_sha256=problem.spec_sha256,
     )
-    pairs.attach(result)
-    return result

@@ -15,6 +15,11 @@ records, each introduced by one tag byte
     one f64 per kept pair E[i, j];
     ``M`` measurement log: f64 t, u32 measurement, u8 taken, f64 residual sigma;
     ``C`` covariance: f64 t, u64 step, n x n f64 (row major);
+    ``F`` failure (at most one, just before ``E``): f64 t, u32 state - the
+    covariance failed the PSD check at the output time t, the state named
+    most involved; the records before it are the run up to the last good
+    output time, and the Result is marked incomplete (``complete = 0``,
+    ``incomplete_reason``);
     ``E`` end: u64 outputs, u64 measurement records, u64 covariances.
 
 A file without its ``E`` record (a killed run) is rejected.  Bodies sit at
@@ -113,10 +118,16 @@ def read_binary(path) -> Result:
     pos = rd.pos
     end = len(data)
     counts = None
+    failure = None
     while pos < end:
         tag = data[pos]
         size = sizes.get(tag)
         if size is None:
+            if tag == ord("F") and failure is None:
+                rd.pos = pos + 1
+                failure = (rd.f64(), rd.u32())
+                pos = rd.pos
+                continue
             if tag == ord("E"):
                 rd.pos = pos + 1
                 counts = (rd.u64(), rd.u64(), rd.u64())
@@ -193,6 +204,11 @@ def read_binary(path) -> Result:
     attach_pairs(result, I, J, values)
     if context:
         result.dataset.attrs[CONTEXT_ATTR] = context
+    if failure is not None:
+        t_fail, state = failure
+        name = states[state] if state < n else f"state {state}"
+        result.mark_incomplete(f"covariance not positive semi-definite at t = {t_fail:.9g} s (state {name}); "
+                               "results end at the last good output time")
     return result
 
 

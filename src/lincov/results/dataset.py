@@ -145,6 +145,7 @@ class Result:
                 "lincov_version": lincov_version or _version(),
                 "backend": str(backend),
                 "spec_sha256": str(spec_sha256),
+                "complete": 1,
             },
         )
         ds["variance"].attrs["long_name"] = "error variance after the updates at that time (SI units squared)"
@@ -260,6 +261,19 @@ class Result:
     @property
     def attrs(self) -> dict:
         return dict(self._ds.attrs)
+
+    @property
+    def complete(self) -> bool:
+        """False when the run stopped early (e.g. on a non-PSD covariance): the
+        results then end at the last good output time; ``incomplete_reason``
+        says why."""
+        return int(self._ds.attrs.get("complete", 1)) == 1
+
+    def mark_incomplete(self, reason: str) -> None:
+        """Flag the Result as stopped early: global attributes ``complete = 0``
+        and ``incomplete_reason``."""
+        self._ds.attrs["complete"] = 0
+        self._ds.attrs["incomplete_reason"] = str(reason)
 
     def __repr__(self) -> str:
         a = self._ds.attrs
