@@ -5,9 +5,12 @@ classical RK4 with F and Q at the stage times t, t+dt/2, t+dt (never frozen
 over the step).  Since E stays symmetric, ``E F' = (F E)'``, so each
 derivative costs one block-structured product ``F E``.
 
-``stm``: ``E <- Phi E Phi' + Qd``, with Phi the same RK4 applied to
-``Phi' = F Phi, Phi(t) = I`` (per coupled component of F: Phi shares F's
-block-diagonal structure) and Qd the ``rk4`` step started from E = 0.
+``stm`` (the default): ``E <- Phi E Phi' + Qd`` with Phi and Qd the matrix
+exponential and Van Loan integral of the step's fourth-order Magnus
+generator of ``[[F, Q], [0, -F']]`` (:meth:`Propagator.discrete`): exact when
+F and Q are constant over the step, at any step; fourth-order along a
+trajectory; E stays PSD (a congruence plus a PSD Qd).  Phi shares F's
+block-diagonal structure (per coupled component of F).
 
 A stage is a pair ``(fvals, qvals)`` of time-varying F and Q entries (see
 :class:`lincov.engine.dynamics.Dynamics`).

@@ -18,7 +18,7 @@ simulation:
   step: 1 s                 # or phases:
   phases:                   #   [{until: 10 min, step: 0.1 s}, {until: end, step: 10 s}]
   underweighting: 0.2       # beta_uw, global
-  integrator: rk4           # rk4: Lyapunov equation, thesis 2.5.1 | stm: Phi P Phi' + Qd
+  integrator: rk4           # stm (default): Phi P Phi' + Qd, exact | rk4: the thesis's RK4 on the Lyapunov equation (2.5.1)
   update: auto              # auto | optimal | joseph | shepperd | reduced (thesis 2.3.2, 2.5.2)
   output: {every: 10 s, covariance: [0 s, end]}   # variances every output step; full matrices at the listed times
 initial_covariance:
