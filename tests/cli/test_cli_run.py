@@ -63,13 +63,37 @@ def test_usage_error_exits_2():
     assert CliRunner().invoke(cli, ["run"]).exit_code == 2
 
 
-def test_numerical_failure_exits_3(tmp_path):
+def _has_cc():
+    from lincov.codegen import compiler_available
+
+    return compiler_available()
+
+
+@pytest.mark.parametrize("backend", ["numpy", pytest.param("c", marks=pytest.mark.skipif(
+    not _has_cc(), reason="no C compiler"))])
+def test_numerical_failure_exits_3(tmp_path, backend):
     # a negative white-noise intensity drains the clock bias variance (1e-12 s^2) below zero
-    # within seconds: exit 3, naming the time and the block
+    # within seconds: exit 3, naming the time, the block and the likely cause; the results up
+    # to the last good output time are written, marked incomplete (reference: the engine's
+    # partial result of the same mission)
     text = (MISSIONS / "orbiter_beacon.yaml").read_text().replace("noise: 1e-22", "noise: -1e-13")
     text = text.replace("end: 2 h", "end: 10 min")
     path = tmp_path / "neg.yaml"
     path.write_text(text)
-    out = CliRunner().invoke(cli, ["run", str(path), "-o", str(tmp_path), "--backend", "numpy"])
+    out = CliRunner().invoke(cli, ["run", str(path), "-o", str(tmp_path / "out"), "--backend", backend])
     assert out.exit_code == 3, out.output
     assert "numerical failure" in out.output and "clock_bias" in out.output
+    assert "likely causes" in out.output and "is negative" in out.output and "integrator: rk4" in out.output
+    assert "INCOMPLETE results" in out.output
+    from lincov.engine import NumericalError
+    from lincov.results import open_netcdf
+
+    res = open_netcdf(tmp_path / "out" / "results.nc")
+    assert not res.complete and res.attrs["complete"] == 0
+    assert "not positive semi-definite" in res.attrs["incomplete_reason"]
+    with pytest.raises(NumericalError) as ref:
+        lincov.run(path, backend="numpy")
+    np.testing.assert_array_equal(res.time, ref.value.result.time)
+    assert res.time.size > 0 and res.time[-1] < ref.value.time
+    np.testing.assert_allclose(res.variance, ref.value.result.variance, rtol=1e-9, atol=1e-30)
+    assert not (tmp_path / "out" / "sat1_position.png").exists()  # no output forms from a partial run

@@ -80,3 +80,41 @@ def test_malformed_problems_are_refused_with_a_reason():
                       sim=two.simulation)
     with pytest.raises(ValueError, match="symmetric"):
         run(bad_q)
+
+
+def test_failure_keeps_the_run_up_to_the_last_good_output_marked_incomplete():
+    # the negative-noise case above: the output at t = 0 is good, t = 1 s is not (exact: -1)
+    prob = P.gauss_markov(tau=1e9, sigma=1.0, P0=0.0, dt=1.0, end=5.0)
+    prob = P.problem("neg", prob.states, prob.groups, F=[], Q=[P.block(0, 0, [[-1.0]])], P0=[[0.0]], sim=prob.simulation)
+    with pytest.raises(NumericalError) as err:
+        run(prob)
+    res = err.value.result
+    assert res is not None and not res.complete
+    assert list(res.time) == [0.0] and res.variance[0, 0] == 0.0
+    reason = res.attrs["incomplete_reason"]
+    assert "t = 1 s" in reason and "process noise of gm.x is negative" in reason
+    assert "likely causes" in str(err.value)
+
+
+def test_likely_causes_name_the_integrator_the_step_and_a_noiseless_measurement():
+    from lincov.engine.psd import likely_causes
+
+    # rk4 with a step (10 s) beyond half the 5 s Markov time constant, and a measurement of variance 0
+    gm = P.gauss_markov(tau=5.0, dt=10.0, integrator="rk4")
+    causes = " | ".join(likely_causes(gm))
+    assert "integrator: rk4" in causes and "5 s time constant of gm.x" in causes and "below 2.5 s" in causes
+    di = P.double_integrator(r=0.0)
+    causes = " | ".join(likely_causes(di))
+    assert "cart.fix" in causes and "zero variance" in causes and "no noise" in causes
+    # the default stm integrator with nothing wrong: no cause is invented
+    ok = " | ".join(likely_causes(P.gauss_markov(tau=5.0, dt=10.0, integrator="stm")))
+    assert "rk4" not in ok and "nothing in the mission stands out" in ok
+
+
+def test_stm_is_exact_for_a_markov_state_at_a_step_twice_its_time_constant():
+    # Closed form of a first-order Gauss-Markov state: P(t) = s^2 + (P0 - s^2) exp(-2 t / tau),
+    # here with a 10 s step and tau = 5 s (rk4's step is unstable there: |R(-4)| = 5).
+    tau, sigma, P0 = 5.0, 2.0, 9.0
+    res = run(P.gauss_markov(tau=tau, sigma=sigma, P0=P0, dt=10.0, end=300.0, integrator="stm"))
+    exact = sigma**2 + (P0 - sigma**2) * np.exp(-2 * res.time / tau)
+    np.testing.assert_allclose(res.variance[:, 0], exact, rtol=1e-13)
