@@ -173,16 +173,32 @@ def run(problem: Problem, max_steps: int | None = None, budget: float | None = N
         k4 = f(E + h * k3, s1)
         return E + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
-    def transition(h, s0, sm, s1):
-        # Phi' = F Phi, Phi(t) = I by the same RK4 (SEMANTICS "stm")
-        F0 = mats.F(*s0, np.empty((n, n)))
-        Fm = mats.F(*sm, np.empty((n, n)))
-        F1 = mats.F(*s1, np.empty((n, n)))
-        k1 = F0
-        k2 = Fm @ (I + 0.5 * h * k1)
-        k3 = Fm @ (I + 0.5 * h * k2)
-        k4 = F1 @ (I + h * k3)
-        return I + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    def discrete(h, s0, sm, s1):
+        # SEMANTICS "stm": Phi = expm(Omega), Qd = int_0^1 expm(Omega s) S expm(Omega s)' ds for the
+        # step's fourth-order Magnus generator, by scaling, degree-12 Taylor series and doubling
+        F0, Fm, F1 = (mats.F(*st, np.empty((n, n))) for st in (s0, sm, s1))
+        Q0, Qm, Q1 = (mats.Q(*st, np.empty((n, n))) for st in (s0, sm, s1))
+        dF = F1 - F0
+        Om = h / 6.0 * (F0 + 4.0 * Fm + F1) + h * h / 12.0 * (dF @ Fm - Fm @ dF)
+        W = Fm @ (Q1 - Q0) - dF @ Qm
+        S = h / 6.0 * (Q0 + 4.0 * Qm + Q1) - h * h / 12.0 * (W + W.T)
+        O2 = Om @ Om
+        O4 = O2 @ O2
+        alpha = max(np.abs(O4).sum(axis=1).max() ** 0.25, np.abs(O4 @ Om).sum(axis=1).max() ** 0.2)
+        sc = 0
+        while np.isfinite(alpha) and alpha > 0.125 * 2.0 ** sc:
+            sc += 1
+        A, B = Om * 2.0 ** -sc, S * 2.0 ** -sc
+        Phi, Qd = I.copy(), B.copy()
+        for k in range(12, 0, -1):
+            Phi = I + (A @ Phi) / k
+            Y = A @ Qd
+            Qd = B + (Y + Y.T) / (k + 1)
+        for _ in range(sc):
+            Qd = Phi @ Qd @ Phi.T + Qd
+            Qd = 0.5 * (Qd + Qd.T)
+            Phi = Phi @ Phi
+        return Phi, Qd
 
     setup = _time.perf_counter() - c0
     l0 = _time.perf_counter()
@@ -193,8 +209,7 @@ def run(problem: Problem, max_steps: int | None = None, budget: float | None = N
         h = times[k + 1] - times[k]
         s0, sm, s1 = stages.step(k)
         if sim.integrator == "stm":
-            Phi = transition(h, s0, sm, s1)
-            Qd = rk4(np.zeros((n, n)), h, s0, sm, s1)
+            Phi, Qd = discrete(h, s0, sm, s1)
             # E <- Phi E Phi' + Qd
             E = Phi @ E @ Phi.T + Qd
         else:

@@ -34,7 +34,7 @@ def compile_all(file_sets: list[dict[str, str]]) -> list[Path]:
         return list(ex.map(compile_cached, file_sets))
 
 
-def assert_parity(rc, rn) -> None:
+def assert_parity(rc, rn, rs_rtol: float = 1e-6) -> None:
     """ARCHITECTURE.md: every backend gives the numpy backend's variances to 1e-9
     relative (1e-12 absolute floor) and the same measurements at the same times.
     The reference numbers are the numpy engine's (lincov.engine.run)."""
@@ -60,7 +60,7 @@ def assert_parity(rc, rn) -> None:
     # residual_sigma = sqrt(b' E b) cancels large terms (b holds c = 3e8 beside unit entries
     # for clock states), so summation order alone moves it by ~1e-7 relative while the
     # variances agree to 1e-13: compared to 1e-6 relative
-    np.testing.assert_allclose(mc.residual_sigma[ok], mn.residual_sigma[ok], rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(mc.residual_sigma[ok], mn.residual_sigma[ok], rtol=rs_rtol, atol=1e-12)
     np.testing.assert_array_equal(rc.covariance_times, rn.covariance_times)
     ds1, ds2 = rc.dataset, rn.dataset
     np.testing.assert_allclose(ds1["covariance"].values, ds2["covariance"].values, rtol=1e-9,

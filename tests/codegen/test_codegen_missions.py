@@ -35,6 +35,14 @@ def _problem(path):
     return problem
 
 
+#: residual sigma = sqrt(b' E b) is cancellation-limited on some missions.  sensitivity_explicit:
+#: a crosslink between two orbiters whose absolute positions are unobservable (variances
+#: 1.4e8 m^2) while the range residual sigma is 0.2 m, so b' E b cancels ~3.5e9-fold and
+#: a 3e-15 relative rounding difference in E moves it by up to ~3e-6 (measured 2.5e-6 with
+#: stm, 1.4e-6 with rk4 when the final covariance is kept); its variances agree to 1e-10.
+RS_RTOL = {"sensitivity_explicit.yaml": 1e-5}
+
+
 @needs_cc
 @pytest.mark.parametrize("path", MISSIONS, ids=[str(p.relative_to(ROOT)) for p in MISSIONS])
 def test_mission_c_matches_numpy(path):
@@ -45,4 +53,4 @@ def test_mission_c_matches_numpy(path):
     files = generate(problem)
     for name in files:  # trajectory tables travel beside the source as text files
         assert "/" not in name
-    assert_parity(run_problem(problem), engine_run(problem))
+    assert_parity(run_problem(problem), engine_run(problem), rs_rtol=RS_RTOL.get(path.name, 1e-6))

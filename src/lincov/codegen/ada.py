@@ -944,14 +944,15 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I1}end Bd_Norm;")
         add("")
 
-        def blocks(lines: list[str]) -> None:
-            add(f"{I2}for I in 1 .. N loop")
-            add(f"{I3}for L in Comp_First (Comp_Of (I)) .. Comp_First (Comp_Of (I) + 1) - 1 loop")
-            add(f"{I4}J := Comp_Member (L);")
+        def blocks(lines: list[str], depth: int = 2) -> None:
+            i0, i1, i2 = (INDENT * k for k in (depth, depth + 1, depth + 2))
+            add(f"{i0}for I in 1 .. N loop")
+            add(f"{i1}for L in Comp_First (Comp_Of (I)) .. Comp_First (Comp_Of (I) + 1) - 1 loop")
+            add(f"{i2}J := Comp_Member (L);")
             for ln in lines:
-                add(f"{I4}{ln}")
-            add(f"{I3}end loop;")
-            add(f"{I2}end loop;")
+                add(f"{i2}{ln}")
+            add(f"{i1}end loop;")
+            add(f"{i0}end loop;")
 
         add(f"{I1}procedure Propagate (T0, T1 : Long_Float) is")
         add(f"{I2}Dt : constant Long_Float := T1 - T0;")
@@ -1012,7 +1013,7 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         blocks(["Am (I, J) := Fs * Om (I, J);", "Phi (I, J) := (if I = J then 1.0 else 0.0);"])
         add(f"{I2}for K in reverse 1 .. 12 loop")
         add(f"{I3}Bd_Mul_Bd (Am, Phi, P2);")
-        blocks(["Phi (I, J) := (if I = J then 1.0 else 0.0) + P2 (I, J) / Long_Float (K);"])
+        blocks(["Phi (I, J) := (if I = J then 1.0 else 0.0) + P2 (I, J) / Long_Float (K);"], 3)
         add(f"{I2}end loop;")
         add(f"{I2}--  Qd_0 = sum_k L^k(B) / (k+1)!, L(X) = A X + X A', B = Fs S, by Horner: Qd <- B + L(Qd) / (k+1)")
         loop2(["Sg (I, J) := Fs * Sg (I, J);", "Qd (I, J) := Sg (I, J);"])
@@ -1035,7 +1036,7 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I3}end loop;")
         loop2(["Qd (I, J) := 0.5 * (X2 (I, J) + X2 (J, I));"])
         add(f"{I3}Bd_Mul_Bd (Phi, Phi, P2);")
-        blocks(["Phi (I, J) := P2 (I, J);"])
+        blocks(["Phi (I, J) := P2 (I, J);"], 3)
         add(f"{I2}end loop;")
         add(f"{I2}--  Phi is block diagonal on the components of F's coupling graph: T1m = Phi E and")
         add(f"{I2}--  E <- T1m Phi' + Qd through those blocks only (upper triangle, then mirrored)")

@@ -125,9 +125,9 @@ static void add_Q(double (*out)[N])
     out[1][1] += Q[1][1];
 }
 
+#define TILE 32
 /* out = A + A', by 32 x 32 tiles so that the transposed reads stay in cache;
  * out is exactly symmetric */
-#define TILE 32
 static void symmetric_sum(double (*A)[N], double (*out)[N])
 {
     int ib, jb, i, j;
@@ -373,14 +373,25 @@ static void check_psd(double t)
     }
 }
 
+static uint64_t n_output_records, n_cov_records;
 static const char *results_path;
 static char tmp_path[8192];
 static void numerical_failure(double t, int state)
 {
     fprintf(stderr, "numerical failure at t=%.9g in block %s (state %s): covariance not positive semi-definite\n",
             t, group_name[state_group[state]], state_name[state]);
-    if (results_file) fclose(results_file);
-    remove(tmp_path);
+    /* the records so far are the run up to the last good output time: keep them, flagged */
+    if (results_file) {
+        put_u8('F');
+        put_f64(t);
+        put_u32((uint32_t)state);
+        put_u8('E');
+        put_u64(n_output_records);
+        put_u64(n_meas_records);
+        put_u64(n_cov_records);
+        if (fclose(results_file) != 0 || rename(tmp_path, results_path) != 0) remove(tmp_path);
+        results_file = NULL;
+    }
     exit(3);
 }
 
@@ -392,7 +403,6 @@ static const char *const context_json[3] = { /* short literals: no C99 length li
     "alse, \"measurements\": [[\"cart.ruler\", \"\"]], \"phases\": [[30.0, 0.5], [60.0, 2.0], [101.0, 7.0]], \"pla",
     "tforms\": {}, \"source\": \"\", \"start\": 0.0, \"underweighting\": 0.0}",
 };
-static uint64_t n_output_records, n_cov_records;
 /* an output record: time, variances, nominal r, v, a of every platform */
 static void output_at(double t)
 {

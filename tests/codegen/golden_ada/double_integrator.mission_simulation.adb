@@ -261,8 +261,14 @@ package body Mission_Simulation is
       end if;
    end Measurements_At;
 
+   --  where the PSD check failed (State 0: it did not): Run then keeps the records so far,
+   --  the run up to the last good output time, flagged by an 'F' record
+   Failed_T : Long_Float := 0.0;
+   Failed_State : Natural := 0;
    procedure Numerical_Failure (T : Long_Float; State : Positive) is
    begin
+      Failed_T := T;
+      Failed_State := State;
       Fail (3, "numerical failure at t=" & Image_G9 (T) & " in block " & Group_Name (State_Group (State)).all
             & " (state " & State_Name (State).all & "): covariance not positive semi-definite");
    end Numerical_Failure;
@@ -430,6 +436,19 @@ package body Mission_Simulation is
       Put_Count (N_Cov_Records);
       Close_Results;
       Progress_Done;
+   exception
+      when Stop =>
+         if Failed_State > 0 then  --  keep the good part, flagged (lincov/results/binary.py 'F')
+            Put_Tag ('F');
+            Put_F64 (Failed_T);
+            Put_Index (Failed_State - 1);
+            Put_Tag ('E');
+            Put_Count (N_Output_Records);
+            Put_Count (N_Meas_Records);
+            Put_Count (N_Cov_Records);
+            Close_Results;
+         end if;
+         raise;
    end Run;
 
 end Mission_Simulation;
