@@ -257,7 +257,7 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
         except NumericalError as exc:
             bar.stop()
             click.echo(f"lincov: numerical failure: {exc}", err=True)
-            _write_partial(exc.result, Path(out_dir))
+            _write_partial(exc.result, Path(out_dir), m.name, backend)
             sys.exit(3)
         except CodegenError as exc:  # a Problem the generator refuses (a number no double holds, ...)
             click.echo(f"lincov: cannot generate the {backend} program: {exc}; the numpy backend may run it "
@@ -273,7 +273,7 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
                            + (f"\nlikely causes:{causes}" if causes else ""), err=True)
                 if exc.result is not None:
                     exc.result.mark_incomplete(exc.message + (f"\nlikely causes:{causes}" if causes else ""))
-                _write_partial(exc.result, Path(out_dir))
+                _write_partial(exc.result, Path(out_dir), m.name, backend)
                 sys.exit(3)
             click.echo(f"lincov: the {backend} backend could not run: {exc.message}", err=True)
             sys.exit(1)
@@ -304,12 +304,19 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
         sys.exit(1)
 
 
-def _write_partial(result, out) -> None:
-    """Write the results of a run that stopped early (marked incomplete) and say so."""
+def _write_partial(result, out, mission: str = "", backend: str = "") -> None:
+    """Write the results of a run that stopped early (marked incomplete: NetCDF
+    attributes and the run manifest) and say so."""
     if result is None:
         return
+    from lincov.results.atomic import RunManifest, clean_stale
+
     out.mkdir(parents=True, exist_ok=True)
+    clean_stale(out)
+    manifest = RunManifest(out, mission=mission, backend=backend)
+    manifest.begin()
     path = result.to_netcdf(out / "results.nc")
+    manifest.finish([path], complete=False, reason=str(result.attrs.get("incomplete_reason", "stopped early")))
     t = result.time
     upto = f"up to t = {t[-1]:g} s (the last good output time)" if t.size else "(no good output time)"
     click.echo(f"lincov: INCOMPLETE results {upto} written to {path}; its attributes complete = 0 and "

@@ -97,3 +97,8 @@ def test_numerical_failure_exits_3(tmp_path, backend):
     assert res.time.size > 0 and res.time[-1] < ref.value.time
     np.testing.assert_allclose(res.variance, ref.value.result.variance, rtol=1e-9, atol=1e-30)
     assert not (tmp_path / "out" / "sat1_position.png").exists()  # no output forms from a partial run
+    from lincov.results.atomic import RunManifest
+
+    manifest = RunManifest.read(tmp_path / "out")
+    assert manifest["complete"] is False and manifest["files"] == ["results.nc"]
+    assert "not positive semi-definite" in manifest["reason"]
