@@ -55,32 +55,14 @@ def likely_causes(problem, noiseless: dict[int, float] | None = None) -> list[st
 
     ``noiseless``: measurement index -> first time (s) it was taken with a
     variance <= 0 (the engine tracks this; generated programs do not).
-    Checked: the integrator (``rk4``) and its step against the fastest
-    constant time constant of F, measurements whose variance is <= 0,
-    negative constant process noise, and an initial covariance with a
-    negative variance."""
+    Checked, mistakes in the mission first: measurements whose variance is
+    <= 0, negative constant process noise, an initial covariance with a
+    negative variance; then the integrator (``rk4``) and its step against
+    the fastest constant time constant of F."""
     sim = problem.simulation
     out: list[str] = []
     names = [s.path for s in problem.states]
     steps = [ph.step for ph in sim.phases]
-    if sim.integrator == "rk4":
-        out.append("integrator: rk4 (the thesis's RK4 on E' = F E + E F' + Q) does not keep E positive "
-                   "semi-definite: its truncation error lands in the directions precise measurements pin down. "
-                   "Fix: remove `integrator: rk4` to use the exact default `stm`, or shorten the step.")
-        taus = []
-        for b in problem.F:
-            m, k = b.expr.shape
-            for i in range(min(m, k)):
-                if b.row0 + i == b.col0 + i:
-                    e = b.expr[i, i]
-                    if not getattr(e, "free_symbols", set()) and float(e) < 0.0:
-                        taus.append((-1.0 / float(e), names[b.row0 + i]))
-        if taus and steps:
-            tau, who = min(taus)
-            if max(steps) > 0.5 * tau:
-                out.append(f"step {max(steps):g} s is coarse against the {tau:g} s time constant of {who}: "
-                           f"rk4 needs a step below {0.5 * tau:g} s there. Fix: the default `stm` is exact for it "
-                           "at any step, or shorten the step.")
     flagged = set()
     for i, m in enumerate(problem.measurements):
         v = m.variance
@@ -108,6 +90,24 @@ def likely_causes(problem, noiseless: dict[int, float] | None = None) -> list[st
     for i in np.flatnonzero(np.diagonal(P0) < 0.0):
         out.append(f"the initial variance of {names[i]} is negative ({P0[i, i]:g}). Fix: initial_covariance "
                    "takes 1-sigma values or a covariance matrix that is positive semi-definite.")
+    if sim.integrator == "rk4":
+        out.append("integrator: rk4 (the thesis's RK4 on E' = F E + E F' + Q) does not keep E positive "
+                   "semi-definite: its truncation error lands in the directions precise measurements pin down. "
+                   "Fix: remove `integrator: rk4` to use the exact default `stm`, or shorten the step.")
+        taus = []
+        for b in problem.F:
+            m, k = b.expr.shape
+            for i in range(min(m, k)):
+                if b.row0 + i == b.col0 + i:
+                    e = b.expr[i, i]
+                    if not getattr(e, "free_symbols", set()) and float(e) < 0.0:
+                        taus.append((-1.0 / float(e), names[b.row0 + i]))
+        if taus and steps:
+            tau, who = min(taus)
+            if max(steps) > 0.5 * tau:
+                out.append(f"step {max(steps):g} s is coarse against the {tau:g} s time constant of {who}: "
+                           f"rk4 needs a step below {0.5 * tau:g} s there. Fix: the default `stm` is exact for it "
+                           "at any step, or shorten the step.")
     if not out:
         out.append("nothing in the mission stands out; a shorter step may help. If it persists with the default "
                    "`stm` integrator, please report it with the mission.")
