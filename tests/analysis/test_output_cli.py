@@ -67,3 +67,28 @@ def test_bad_input_is_a_usage_error_not_a_traceback(saved, args, words):
     assert words in run.output
     assert "Traceback" not in run.output
     assert not (d / "bad.png").exists()
+
+
+def test_a_mission_file_is_not_a_results_file_and_says_what_to_do(saved):
+    _, _, d = saved
+    mission = d / "mission.yaml"
+    mission.write_text("lincov: 1\nbodies: {earth: {}}\n")
+    run = CliRunner().invoke(plot_command, [str(mission), "--y", "t", "-o", str(d / "m.png")])
+    assert run.exit_code == 2 and "Traceback" not in run.output
+    text = " ".join(run.output.split())  # click wraps long messages
+    assert f"{mission} is not a lincov results file" in text
+    assert "expected a results.nc written by `lincov run`" in text
+    assert "a results.bin written by a generated program" in text
+    assert f"looks like a mission file: run it first with `lincov run {mission} -o DIR`" in text
+    assert not (d / "m.png").exists()
+
+
+def test_another_file_names_the_expected_results_files(saved):
+    _, _, d = saved
+    other = d / "notes.txt"
+    other.write_text("hello\n")
+    run = CliRunner().invoke(plot_command, [str(other), "--y", "t", "-o", str(d / "n.png")])
+    assert run.exit_code == 2
+    text = " ".join(run.output.split())
+    assert "expected a results.nc written by `lincov run`" in text and "results.bin" in text
+    assert "looks like a mission" not in text

@@ -161,15 +161,7 @@ def test_van_loan_matches_closed_form():
 
 
 def test_runner_quick_b3(tmp_path):
-    mission = BENCH / "missions" / "b3_n100.yaml"
-    if not mission.exists():
-        pytest.skip("benchmarks/missions/b3_n100.yaml not there yet")
-    try:
-        import lincov
-
-        lincov.load(mission)
-    except Exception as exc:  # the mission language loader is written concurrently
-        pytest.skip(f"cannot load the B3 mission yet: {exc}")
+    # benchmarks/missions/b3_n100.yaml loads and formulates: tests/model/test_corpus.py
     out = subprocess.run(
         [sys.executable, str(BENCH / "run.py"), "--quick", "--only", "B3-n100",
          "--contenders", "dense-numpy,lincov-numpy", "--no-memory", "--results", str(tmp_path)],

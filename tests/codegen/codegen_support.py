@@ -3,6 +3,7 @@ engine (the reference backend, ARCHITECTURE.md) and parallel cached compiles."""
 from __future__ import annotations
 
 import importlib.util
+import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -20,10 +21,54 @@ needs_cc = pytest.mark.skipif(not compiler_available(), reason="no C compiler (c
 def load_module(path: Path, name: str):
     """Import a test helper by file path under a unique module name (tests/engine
     and tests/codegen both have helper modules; basenames must not collide)."""
+    if name in sys.modules:  # one instance per name (shared caches, e.g. the mission corpus)
+        return sys.modules[name]
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    sys.modules[name] = mod
+    try:
+        spec.loader.exec_module(mod)
+    except BaseException:
+        del sys.modules[name]
+        raise
     return mod
+
+
+#: the good missions of the repository (tests/missions/mission_corpus.py)
+CORPUS = load_module(ROOT / "tests" / "missions" / "mission_corpus.py", "mission_corpus")
+
+
+def build_corpus(generate, compile_files) -> dict[Path, object]:
+    """Generate (here, one at a time) and compile (two at a time, through the
+    cache) the program of every formulating mission of the corpus, cut to its
+    test length: mission path -> program directory, or the exception that
+    mission's generation or build raised (its own test re-raises it, so one
+    broken mission fails one test and never hides the others)."""
+    files: dict[Path, object] = {}
+    for path in CORPUS.FORMULATING:
+        try:
+            files[path] = generate(CORPUS.short_problem(path))
+        except Exception as exc:  # noqa: BLE001 - re-raised by that mission's test
+            files[path] = exc
+
+    def build(path):
+        if isinstance(files[path], BaseException):
+            return files[path]
+        try:
+            return compile_files(files[path])
+        except Exception as exc:  # noqa: BLE001 - re-raised by that mission's test
+            return exc
+
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        return dict(zip(CORPUS.FORMULATING, ex.map(build, CORPUS.FORMULATING)))
+
+
+def program_of(built: dict[Path, object], path: Path) -> Path:
+    """The program directory of ``path`` from :func:`build_corpus`, or its failure raised."""
+    got = built[path]
+    if isinstance(got, BaseException):
+        raise got
+    return got
 
 
 def compile_all(file_sets: list[dict[str, str]]) -> list[Path]:

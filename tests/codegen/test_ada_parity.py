@@ -3,18 +3,19 @@
 Reference numbers: lincov.engine.run on the same Problem (the reference
 backend); tolerance 1e-9 relative, 1e-12 absolute, the identical measurement
 log (ARCHITECTURE.md Backends), on every hand-built Problem of the C parity
-tests (tests/codegen/test_codegen_parity.py CASES) and on the example mission
-(examples/shuttle, cut to its first 300 steps as in test_codegen_missions.py).
+tests (tests/codegen/test_codegen_parity.py CASES) and on every formulating
+good mission of the repository (tests/missions/mission_corpus.py, cut to
+their first 300 steps as in test_codegen_missions.py), each built with the
+flags of the generated Makefile (warnings are errors: -gnatwa -gnatwe).
 Failure cases: the engine's NumericalError gives the expected time and block.
 
-GNAT compiles are slow: every program of this file is compiled once, two at a
-time, by one module fixture, through the source-hash cache of
+GNAT compiles are slow: the programs of this file are compiled two at a time
+by module fixtures, through the source-hash cache of
 lincov.codegen.ada_program (a second session reuses the binaries).
 """
 from __future__ import annotations
 
 import dataclasses
-import os
 import shutil
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
@@ -23,9 +24,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from codegen_support import HERE, ROOT, assert_parity, load_module
+from codegen_support import CORPUS, HERE, assert_parity, build_corpus, load_module, program_of
 from lincov.codegen import BackendError
-from lincov.codegen.ada_program import compile_cached_ada, generate_ada, gnat_available, run_problem_ada
+from lincov.codegen.ada_program import GNATFLAGS, compile_cached_ada, generate_ada, gnat_available, run_problem_ada
+from lincov.codegen.build import run_and_read
 from lincov.codegen.program import run_program
 from lincov.engine import NumericalError, run as engine_run
 from lincov.model.problem import Block, Measurement, Schedule, State, StateGroup
@@ -37,19 +39,6 @@ pytestmark = needs_gnat
 P = load_module(HERE / "codegen_problems.py", "codegen_problems")
 C_PARITY = load_module(HERE / "test_codegen_parity.py", "codegen_parity_cases_for_ada")
 CASES = dict(C_PARITY.CASES)
-MAX_STEPS = 300
-SHUTTLE = ROOT / "examples" / "shuttle" / "mission.yaml"
-
-
-def _shuttle():
-    import lincov
-
-    problem = lincov.formulate(lincov.load(SHUTTLE))
-    times = problem.simulation.times()
-    if len(times) > MAX_STEPS + 1:
-        sim = dataclasses.replace(problem.simulation, end=float(times[MAX_STEPS]))
-        problem = dataclasses.replace(problem, simulation=sim)
-    return problem
 
 
 def _negative_variance():
@@ -91,7 +80,7 @@ def _sensitivity_free_and_idle_schedule():
 
 
 EDGES = {"edge-zero-dynamics-stm": _zero_dynamics_stm, "edge-no-sensitivity": _sensitivity_free_and_idle_schedule}
-BUILDERS = {**CASES, **EDGES, "example-shuttle": _shuttle, "fail-negative": _negative_variance,
+BUILDERS = {**CASES, **EDGES, "fail-negative": _negative_variance,
             "fail-indefinite": _indefinite}
 
 
@@ -104,7 +93,7 @@ def programs():
     return {k: (problems[k], d) for k, d in zip(files, dirs)}
 
 
-@pytest.mark.parametrize("case", [*CASES, *EDGES, "example-shuttle"])
+@pytest.mark.parametrize("case", [*CASES, *EDGES])
 def test_ada_matches_numpy(case, programs, tmp_path):
     problem, program_dir = programs[case]
     fractions = []
@@ -154,25 +143,23 @@ def test_lincov_run_with_the_ada_backend(programs):
     assert_parity(run_problem_ada(problem), rn)
 
 
-@pytest.mark.skipif(os.environ.get("LINCOV_SLOW_TESTS") != "1", reason="slow: set LINCOV_SLOW_TESTS=1")
-@pytest.mark.parametrize("path", sorted((ROOT / "tests" / "missions" / "good").glob("*.yaml")), ids=lambda p: p.name)
-def test_good_missions_match_numpy(path, request):
-    # every formulating mission of tests/missions/good, cut to 300 steps (one GNAT build each)
-    import lincov
+@pytest.fixture(scope="module")
+def corpus_programs():
+    return build_corpus(generate_ada, compile_cached_ada)
 
-    if path.name == "sensitivity_explicit.yaml":
-        # b holds c = 299792458 m/s beside unit entries: b' E b cancels, and its sqrt differs
-        # from numpy's by ~3e-7 relative on the C backend too (variances agree to 1e-13)
-        request.applymarker(pytest.mark.xfail(reason="ill-conditioned residual sigma (C backend alike)", strict=False))
 
-    try:
-        problem = lincov.formulate(lincov.load(path))
-    except Exception as exc:  # the spec/model stages own these diagnostics, not codegen
-        pytest.skip(f"{path.name} does not formulate: {type(exc).__name__}")
-    times = problem.simulation.times()
-    if len(times) > MAX_STEPS + 1:
-        problem = dataclasses.replace(problem, simulation=dataclasses.replace(problem.simulation, end=float(times[MAX_STEPS])))
-    assert_parity(run_problem_ada(problem), engine_run(problem))
+def test_the_build_flags_make_warnings_errors():
+    # the flags of run_problem_ada's build are those of the generated Makefile
+    assert {"-gnatwa", "-gnatwe"} <= set(GNATFLAGS)
+    assert " ".join(GNATFLAGS) in generate_ada(P.double_integrator())["Makefile"]
+
+
+@pytest.mark.parametrize("path", CORPUS.FORMULATING, ids=CORPUS.ident)
+def test_corpus_mission_matches_numpy(path, corpus_programs):
+    # every formulating good mission (tests/missions/mission_corpus.py), cut to 300 steps:
+    # built with warnings as errors (GNATFLAGS: -gnatwa -gnatwe), then parity with numpy
+    program = program_of(corpus_programs, path)
+    assert_parity(run_and_read(program), engine_run(CORPUS.short_problem(path)))
 
 
 def test_missing_trajectory_file_is_an_error(programs, tmp_path):

@@ -1,48 +1,44 @@
-"""Parity of the generated C program with the numpy engine on every example
-mission and every mission of tests/missions/good/ (formulated by lincov.formulate).
+"""Parity of the generated C program with the numpy engine on every good
+mission of the repository (tests/missions/mission_corpus.py: the examples,
+tests/missions/good, tests/model/missions, tests/analysis/missions and one
+benchmark mission of each kind), formulated by lincov.formulate.
 
-Reference numbers: lincov.engine.run on the same Problem; 1e-9 relative,
-1e-12 absolute, identical measurement log (ARCHITECTURE.md Backends).  Long
-missions are cut to their first 300 steps (a dataclasses.replace of the
-simulation end): every formulated feature is still exercised, at test speed.
+The program is compiled with the flags of the generated Makefile
+(``-std=c99 -O2 -Wall -Wextra -Werror``): a warning is a failed build, so
+every mission's C builds warning-free.  Reference numbers: lincov.engine.run
+on the same Problem; 1e-9 relative, 1e-12 absolute, identical measurement log
+(ARCHITECTURE.md Backends).  Long missions are cut to their first 300 steps:
+every formulated feature is still exercised, at test speed.  The
+missions formulation refuses (CORPUS.REFUSED) are tested in tests/model/test_corpus.py.
 """
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 
-from codegen_support import ROOT, assert_parity, needs_cc
+from codegen_support import CORPUS, assert_parity, build_corpus, needs_cc, program_of
+from lincov.codegen import generate
+from lincov.codegen.c import MAKEFILE
+from lincov.codegen.program import CFLAGS, compile_cached, run_and_read
+from lincov.engine import run as engine_run
 
-MAX_STEPS = 300
-MISSIONS = sorted(
-    [p for p in (ROOT / "examples").glob("*/mission.yaml")]
-    + [p for p in (ROOT / "tests" / "missions" / "good").glob("*.yaml")]
-)
-
-
-def _problem(path):
-    import lincov
-
-    try:
-        problem = lincov.formulate(lincov.load(path))
-    except Exception as exc:  # the spec/model stages own these diagnostics, not codegen
-        pytest.skip(f"{path.name} does not formulate yet: {type(exc).__name__}: {str(exc).splitlines()[0][:200]}")
-    times = problem.simulation.times()
-    if len(times) > MAX_STEPS + 1:
-        sim = dataclasses.replace(problem.simulation, end=float(times[MAX_STEPS]))
-        problem = dataclasses.replace(problem, simulation=sim)
-    return problem
+pytestmark = needs_cc
 
 
-@needs_cc
-@pytest.mark.parametrize("path", MISSIONS, ids=[str(p.relative_to(ROOT)) for p in MISSIONS])
-def test_mission_c_matches_numpy(path):
-    from lincov.codegen import generate, run_problem
-    from lincov.engine import run as engine_run
+@pytest.fixture(scope="module")
+def programs():
+    return build_corpus(generate, compile_cached)
 
-    problem = _problem(path)
-    files = generate(problem)
+
+def test_the_build_flags_make_warnings_errors():
+    # the flags of run_problem's build are those of the generated Makefile
+    assert {"-Wall", "-Wextra", "-Werror"} <= set(CFLAGS)
+    assert " ".join(CFLAGS) in MAKEFILE
+
+
+@pytest.mark.parametrize("path", CORPUS.FORMULATING, ids=CORPUS.ident)
+def test_mission_c_matches_numpy(path, programs):
+    program = program_of(programs, path)
+    files = generate(CORPUS.short_problem(path))
     for name in files:  # trajectory tables travel beside the source as text files
         assert "/" not in name
-    assert_parity(run_problem(problem), engine_run(problem))
+    assert_parity(run_and_read(program), engine_run(CORPUS.short_problem(path)))

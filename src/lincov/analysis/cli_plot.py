@@ -23,7 +23,8 @@ def _open(path: str):
     try:
         return open_results(path)
     except (OSError, ValueError, KeyError) as exc:
-        raise click.BadParameter(f"cannot read results file {path}: {exc}", param_hint="RESULTS") from None
+        reason = str(exc) if path in str(exc) else f"cannot read results file {path}: {exc}"
+        raise click.BadParameter(reason, param_hint="RESULTS") from None
 
 
 @click.command("plot")

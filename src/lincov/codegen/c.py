@@ -556,7 +556,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
     # ---- bodies and platforms
     add("/* ---- celestial bodies (thesis 2.1.1: single body at the inertial origin) ---- */")
     add("typedef struct { double mu, radius, w[3], j2; int j2_on; double pole[3]; } body_t;")
-    for b in m.bodies:
+    for b in (m.bodies[k] for k in sorted({p.body for p in m.platforms if p.body >= 0})):  # only referenced ones
         rate = math.sqrt(sum(c * c for c in b.rotation))
         pole = [c / rate for c in b.rotation] if rate > 0 else [0.0, 0.0, 1.0]
         j2_on = 1 if (b.gravity == "j2" and b.j2 != 0.0) else 0

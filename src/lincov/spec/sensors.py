@@ -305,10 +305,7 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
         wrt.update(far_terms)
         actual_scope = make_scope({**support_actual, **term_values, **far_terms}, "the measurement", {})
         sens_scope = make_scope(support_actual, "a sensitivity", {})
-        try:
-            _check_sensitivity(ctx, m.get("sensitivity"), measurement, sensitivity, wrt, actual_scope, sens_scope)
-        except Exception:  # noqa: BLE001 - a best-effort numeric cross-check never stops a load
-            pass
+        _check_sensitivity(ctx, m.get("sensitivity"), measurement, sensitivity, wrt, actual_scope, sens_scope)
     if variance is None and m.get("variance") is None and (m.get("measurement") is not None or m.get("sensitivity") is not None):
         r.error(m.span, f"{what} takes measurements but has no variance", "add 'variance:' (alpha^2 of the measurement noise)")
     if m.get("variance") is not None and m.get("measurement") is None and m.get("sensitivity") is None:
@@ -324,20 +321,19 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
 
 def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity: dict[str, Expr], wrt: dict, h_scope, s_scope) -> None:
     """LANGUAGE.md 5: with both ``measurement`` and ``sensitivity`` the tool checks
-    they agree: b = dh/dx (thesis 2.2.2), compared at two random test points."""
+    they agree: b = dh/dx (thesis 2.2.2), compared at two random test points.
+    Both expressions passed the checker in these scopes, so nothing here is
+    expected to fail: an exception is a bug of this check and propagates."""
     import random
 
-    try:
-        h = X.to_sympy(measurement.tree, h_scope)
-        derived = {}
-        for key, var in wrt.items():
-            if X.is_vector(var):
-                derived[key] = sp.ImmutableMatrix(3, 1, [sp.diff(h, var[i]) for i in range(3)])
-            else:
-                derived[key] = sp.diff(h, var)
-        given = {key: X.to_sympy(e.tree, s_scope) for key, e in sensitivity.items()}
-    except (X.ExprError, RecursionError, TypeError, ValueError):
-        return
+    h = X.to_sympy(measurement.tree, h_scope)
+    derived = {}
+    for key, var in wrt.items():
+        if X.is_vector(var):
+            derived[key] = sp.ImmutableMatrix(3, 1, [sp.diff(h, var[i]) for i in range(3)])
+        else:
+            derived[key] = sp.diff(h, var)
+    given = {key: X.to_sympy(e.tree, s_scope) for key, e in sensitivity.items()}
     symbols = set()
     for v in list(derived.values()) + list(given.values()):
         symbols |= v.free_symbols
@@ -352,7 +348,6 @@ def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity:
             out.append(z.real)
         return out
 
-    zero = sp.Integer(0)
     for key in derived:
         g = given.get(key)
         d = derived[key]
@@ -369,9 +364,6 @@ def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity:
             else:
                 span = node.key_node(key).span if node.key_node(key) is not None else node.span
                 ctx.report.error(span, f"the sensitivity to {key} does not agree with the derivative of the measurement (got {shown(bad.given)}, derived {shown(bad.derived)} at a test point)", "fix one of them, or give only the measurement")
-        except (TypeError, ValueError, ArithmeticError, AttributeError):
-            continue
-    del zero
 
 
 class _Disagree(Exception):
