@@ -36,11 +36,12 @@ CORPUS = _corpus()
 
 @pytest.mark.parametrize("path", CORPUS.FORMULATING, ids=CORPUS.ident)
 def test_good_mission_formulates_and_runs(path):
-    problem = CORPUS.problem(path)
+    # whole runs; the benchmark missions cut to their first steps (their whole runs are `make bench`)
+    problem = CORPUS.short_problem(path) if path.parent == CORPUS.BENCH else CORPUS.problem(path)
     result = engine_run(problem)
     assert list(result.states) == [s.path for s in problem.states]
     sim = problem.simulation
-    assert result.time[0] == sim.start and result.time[-1] == pytest.approx(sim.end, rel=0, abs=1e-9)
+    assert result.time[0] == sim.start and result.time[-1] == pytest.approx(sim.end, rel=1e-12)
     v = result.variance
     assert v.shape == (len(result.time), problem.n)
     assert np.isfinite(v).all() and (v >= 0).all()
