@@ -18,7 +18,7 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings, strategies as st
 
-from codegen_support import HERE, load_module
+from codegen_support import HERE, load_module, without_version
 from lincov.codegen import CodegenError
 from lincov.codegen.ada import MissionAdaPrinter, ada_float, ada_string, print_files
 from lincov.codegen.ada_program import generate_ada
@@ -145,7 +145,7 @@ def test_identical_problems_give_identical_sources():
 
 
 def test_generated_main_source_matches_golden():
-    text = generate_ada(P.double_integrator())["mission_simulation.adb"]
+    text = without_version(generate_ada(P.double_integrator())["mission_simulation.adb"])
     if os.environ.get("LINCOV_UPDATE_GOLDEN") == "1":
         GOLDEN.parent.mkdir(exist_ok=True)
         GOLDEN.write_text(text)

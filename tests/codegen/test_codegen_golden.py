@@ -3,6 +3,7 @@ built with its own Makefile (make -C DIR) and run as a user would.
 
 Regenerate the golden file with ``LINCOV_UPDATE_GOLDEN=1 pytest tests/codegen``
 and review the diff: it is the generator's output, read like thesis figure 4-19.
+The package version of its heading is compared as ``VERSION`` (codegen_support.without_version).
 Reference numbers of the run: the numpy engine on the same Problem.
 """
 from __future__ import annotations
@@ -12,7 +13,7 @@ import subprocess
 
 import pytest
 
-from codegen_support import HERE, assert_parity, load_module, needs_cc
+from codegen_support import HERE, assert_parity, load_module, needs_cc, without_version
 from lincov.codegen import build, generate, write
 from lincov.engine import run as engine_run
 from lincov.results import open_results
@@ -22,7 +23,7 @@ GOLDEN = HERE / "golden" / "double_integrator.mission.c"
 
 
 def test_generated_source_matches_golden():
-    text = generate(P.double_integrator())["mission.c"]
+    text = without_version(generate(P.double_integrator())["mission.c"])
     if os.environ.get("LINCOV_UPDATE_GOLDEN") == "1":
         GOLDEN.parent.mkdir(exist_ok=True)
         GOLDEN.write_text(text)
