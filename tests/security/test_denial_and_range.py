@@ -76,6 +76,17 @@ def test_repeated_keys_are_reported_with_linear_work(monkeypatch):
 BIG = "9" * 400
 
 
+def _errors_of_edited(tmp_path, old: str, new: str) -> tuple[object, list[str]]:
+    """The diagnostics of the base mission with ``old`` replaced by ``new``."""
+    text = BASE.read_text()
+    assert old in text
+    path = tmp_path / "m.yaml"
+    path.write_text(text.replace(old, new, 1))
+    with pytest.raises(SpecError) as exc:
+        lincov.load(path)
+    return path, [str(d) for d in exc.value.diagnostics]
+
+
 @pytest.mark.parametrize("old,new,line", [
     ("sat1.r: 100 m", f"sat1.r: {BIG} m", 65),
     ("sat1.r: 100 m", f"sat1.r: {BIG}", 65),
@@ -87,13 +98,7 @@ BIG = "9" * 400
     ("sat1.r: 100 m", "sat1.r: 1e160 m", 65),  # its variance, 1e320, is no double
 ])
 def test_numbers_no_double_holds_are_out_of_range_at_their_line(tmp_path, old, new, line):
-    text = BASE.read_text()
-    assert old in text
-    path = tmp_path / "m.yaml"
-    path.write_text(text.replace(old, new, 1))
-    with pytest.raises(SpecError) as exc:
-        lincov.load(path)
-    errors = [str(d) for d in exc.value.diagnostics]
+    path, errors = _errors_of_edited(tmp_path, old, new)
     assert len(errors) == 1, errors
     assert errors[0].startswith(f"{path}:{line}:") and "out of range" in errors[0], errors[0]
     assert len(errors[0]) < 400  # the 400 digits are shortened
@@ -104,13 +109,7 @@ def test_numbers_no_double_holds_are_out_of_range_at_their_line(tmp_path, old, n
     ("markov: {tau: tau_drift, sigma: 1e-9}", "markov: {tau: tau_drift, sigma: 1e300}"),
 ])
 def test_a_default_sigma_whose_square_overflows_is_a_diagnostic(tmp_path, old, new):
-    text = BASE.read_text()
-    assert old in text
-    path = tmp_path / "m.yaml"
-    path.write_text(text.replace(old, new, 1))
-    with pytest.raises(SpecError) as exc:
-        lincov.load(path)
-    errors = [str(d) for d in exc.value.diagnostics]
+    _, errors = _errors_of_edited(tmp_path, old, new)
     # one per state that takes the default: both platforms carry this radio implementation
     assert len(errors) == 2 and all("default initial sigma" in e and "out of range" in e for e in errors), errors
     assert "'sat1.radio." in errors[0] and "'station.radio." in errors[1]
