@@ -246,6 +246,14 @@ def schema(indent: int) -> None:
 
 
 @lincov.command()
+def library() -> None:
+    """List what the built-in library (`include: [lib:...]`) holds: sensors, bodies, constants."""
+    from lincov.spec.reference import library_text
+
+    click.echo(library_text())
+
+
+@lincov.command()
 @click.argument("mission", type=click.Path(dir_okay=False))
 @click.option("-o", "--out", "out_dir", default="out", show_default=True, help="output directory")
 @click.option("--backend", type=click.Choice(["numpy", "c", "ada"]), default=None,
