@@ -78,14 +78,10 @@ def likely_causes(problem, noiseless: dict[int, float] | None = None) -> list[st
         m = problem.measurements[i]
         out.append(f"measurement {m.name} was taken with a variance <= 0 (first at t = {t:.9g} s): a measurement "
                    "with no noise makes the covariance singular. Fix: make its `variance` positive over the whole run.")
-    for b in problem.Q:
-        m, k = b.expr.shape
-        for i in range(min(m, k)):
-            if b.row0 + i == b.col0 + i:
-                e = b.expr[i, i]
-                if not getattr(e, "free_symbols", set()) and float(e) < 0.0:
-                    out.append(f"the process noise of {names[b.row0 + i]} is negative ({float(e):g}). "
-                               "Fix: noise intensities are variances per second and must be >= 0.")
+    for i, q in _constant_diagonal(problem.Q):
+        if q < 0.0:
+            out.append(f"the process noise of {names[i]} is negative ({q:g}). "
+                       "Fix: noise intensities are variances per second and must be >= 0.")
     P0 = np.asarray(problem.P0, dtype=float)
     for i in np.flatnonzero(np.diagonal(P0) < 0.0):
         out.append(f"the initial variance of {names[i]} is negative ({P0[i, i]:g}). Fix: initial_covariance "
@@ -94,14 +90,7 @@ def likely_causes(problem, noiseless: dict[int, float] | None = None) -> list[st
         out.append("integrator: rk4 (the thesis's RK4 on E' = F E + E F' + Q) does not keep E positive "
                    "semi-definite: its truncation error lands in the directions precise measurements pin down. "
                    "Fix: remove `integrator: rk4` to use the exact default `stm`, or shorten the step.")
-        taus = []
-        for b in problem.F:
-            m, k = b.expr.shape
-            for i in range(min(m, k)):
-                if b.row0 + i == b.col0 + i:
-                    e = b.expr[i, i]
-                    if not getattr(e, "free_symbols", set()) and float(e) < 0.0:
-                        taus.append((-1.0 / float(e), names[b.row0 + i]))
+        taus = [(-1.0 / f, names[i]) for i, f in _constant_diagonal(problem.F) if f < 0.0]
         if taus and steps:
             tau, who = min(taus)
             if max(steps) > 0.5 * tau:
@@ -169,3 +158,14 @@ class PSDCheck:
             f"covariance not positive semi-definite at t = {t:.9g} s: smallest eigenvalue of the correlation "
             f"matrix {lam[0]:.6g} (< -1e-8), its eigenvector largest in {block}",
         )
+
+
+def _constant_diagonal(blocks):
+    """(state index, value) of every constant diagonal entry of F or Q blocks."""
+    for b in blocks:
+        m, k = b.expr.shape
+        for i in range(min(m, k)):
+            if b.row0 + i == b.col0 + i:
+                e = b.expr[i, i]
+                if not getattr(e, "free_symbols", set()):
+                    yield b.row0 + i, float(e)
