@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from lincov import expr as X
+from lincov.spec import dimensions as D
 from lincov.spec.diagnostics import Report, did_you_mean
 from lincov.spec.expressions import (
     BODY_SCALARS,
@@ -27,6 +28,12 @@ from lincov.spec.mission import BodyDef, Constant, FrameDef, PlatformDef, Sensor
 from lincov.spec.places import Places
 
 BUILTIN_FRAMES = ("inertial", "body_fixed", "ric", "enu", "body")
+
+#: units of the properties of bodies and platforms, of simulation parameters and error states
+BODY_UNITS = {"r": "m", "v": "m/s", "a": "m/s^2", "rotation": "rad/s", "mu": "m^3/s^2", "radius": "m",
+              "atmosphere_height": "m", "j2": "1"}
+PLATFORM_UNITS = {"r": "m", "v": "m/s", "a": "m/s^2", "S": "m/s^2", "dr": "m", "dv": "m/s"}
+SIM_UNITS = {"t": "s", "dt": "s", "start": "s", "end": "s", "underweighting": "1"}
 
 
 @dataclass
@@ -87,6 +94,19 @@ class Context:
         for name in SIM_NAMES:
             values[name] = scalar(name)
         return values
+
+    def common_units(self) -> D.Units:
+        """The units of the names of :meth:`common_values`; ``dcm()`` is dimensionless."""
+        names: dict[str, object] = {}
+        for name, c in self.constants.items():
+            if c.units not in ("1", ""):  # a constant written as a plain number is free, like a number
+                names[name] = c.units
+        for name in self.bodies:
+            names.update({f"{name}.{q}": u for q, u in BODY_UNITS.items()})
+        for name in self.platform_info:
+            names.update({f"{name}.{q}": u for q, u in PLATFORM_UNITS.items()})
+        names.update(SIM_UNITS)
+        return D.Units(names, {"dcm": lambda node: D.DIMENSIONLESS})
 
     def frame_specials(self, host_ok: bool = False, stand_ins: dict[str, str] | None = None) -> dict[str, object]:
         """``dcm(from, to)``; in a sensor, ``stand_ins`` maps ``host`` and the

@@ -10,12 +10,14 @@ shape; rates are then checked linear in the error states.  An
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable, Iterable
 
 import sympy as sp
 
 from lincov import expr as X
+from lincov.spec import dimensions as D
 from lincov.spec.diagnostics import Report
 from lincov.spec.mission import Expr, Span
 from lincov.spec.source import YNode, YScalar
@@ -96,6 +98,17 @@ def expression_text(node: YNode) -> str | None:
     return node.value
 
 
+@dataclass(frozen=True)
+class Expected:
+    """The units an expression must have: ``units`` (a units string or pint
+    unit), ``why`` (said after them: "the term's units per second") and the
+    hint of the diagnostic."""
+
+    units: object
+    why: str = ""
+    hint: str = ""
+
+
 class Checker:
     """Parses and checks expressions, reporting into one :class:`Report`."""
 
@@ -139,20 +152,53 @@ class Checker:
         return None
 
     def check(
-        self, node: YNode | None, scope: X.Scope, what: str, shapes: Iterable[str] = ("scalar",)
+        self, node: YNode | None, scope: X.Scope, what: str, shapes: Iterable[str] = ("scalar",),
+        units: D.Units | None = None, expect: Expected | None = None,
     ) -> tuple[Expr | None, object | None]:
-        """Parse, build and check the shape; returns (Expr, value)."""
+        """Parse, build and check the shape (and the units, given ``units``);
+        returns (Expr, value), the value ``None`` after a diagnostic."""
+        e, value, _ = self.check_units(node, scope, what, shapes, units, expect)
+        return e, value
+
+    def check_units(
+        self, node: YNode | None, scope: X.Scope, what: str, shapes: Iterable[str] = ("scalar",),
+        units: D.Units | None = None, expect: Expected | None = None,
+    ) -> tuple[Expr | None, object | None, D.Unit]:
+        """:meth:`check`, also returning the expression's units (``None``: free)."""
         e = self.parse(node, what)
         if e is None:
-            return None, None
+            return None, None, None
         value = self.build(e, node, scope, what)
         if value is None:
-            return e, None
+            return e, None, None
         if not self.shape_ok(value, shapes):
             wanted = " or ".join(_SHAPE_WORDS[s] for s in shapes)
             self.report.error(e.span, f"{what} must be {wanted} (got {X.describe(value)}: '{_short(e.text)}')", "")
-            return e, None
-        return e, value
+            return e, None, None
+        if units is None:
+            return e, value, None
+        ok, u = self.dimensions(e, node, units, what, expect)
+        return (e, value, u) if ok else (e, None, None)
+
+    def dimensions(self, e: Expr, node: YNode, units: D.Units, what: str,
+                   expect: Expected | None = None) -> tuple[bool, D.Unit]:
+        """The units of ``e``, checked against ``expect``; (False, None) after a diagnostic."""
+        try:
+            u = D.infer(e.tree, units, e.text)
+        except X.ExprError as exc:
+            if isinstance(node, YScalar):
+                self.error(node, exc, what)
+            else:
+                self.report.error(e.span, f"{what}: {exc.message}", exc.hint or "")
+            return False, None
+        if expect is not None and u is not None:
+            want = D.si(expect.units) if isinstance(expect.units, str) else expect.units
+            if want is not None and not D.same(u, want):
+                why = f", {expect.why}" if expect.why else ""
+                self.report.error(e.span, f"{what} must be in {D.show(want)}{why} (got {D.show(u)}: '{_short(e.text)}')",
+                                  expect.hint)
+                return False, None
+        return True, u
 
     @staticmethod
     def shape_ok(value: object, shapes: Iterable[str]) -> bool:

@@ -29,6 +29,7 @@ def build_frames(ctx: Context, staged: dict[str, tuple[YScalar, object]]) -> dic
     r = ctx.report
     out: dict[str, FrameDef] = {}
     scope = ctx.scope({}, "a frame direction")
+    units = ctx.common_units()
     for name, (key, value) in staged.items():
         m = V.mapping(value, r, f"frame '{name}'", FRAME)
         if m is None:
@@ -40,7 +41,9 @@ def build_frames(ctx: Context, staged: dict[str, tuple[YScalar, object]]) -> dic
                 parts.append(None)
                 continue
             axis = V.enum(am.get("axis"), AXES, r, "axis") if am.get("axis") is not None else None
-            direction, _ = ctx.checker.check(am.get("direction"), scope, f"{which} direction of frame '{name}'", ("vector",))
+            direction, value = ctx.checker.check(am.get("direction"), scope, f"{which} direction of frame '{name}'", ("vector",),
+                                                 units)
+            direction = direction if value is not None else None
             parts.append((axis, direction, am))
         if None in parts or any(p[0] is None or p[1] is None for p in parts):
             continue

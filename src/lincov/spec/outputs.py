@@ -9,6 +9,7 @@ from __future__ import annotations
 import sympy as sp
 
 from lincov import expr as X
+from lincov.spec import dimensions as D
 from lincov.spec import values as V
 from lincov.spec.context import Context
 from lincov.spec.covariance import Group, _resolve, state_groups
@@ -119,6 +120,36 @@ def output_scope(ctx: Context, tree: X.Node | None = None, measurements=()) -> X
     return ctx.scope(extra, "an output expression", special)
 
 
+def output_units(ctx: Context, groups: dict[str, Group]) -> D.Units:
+    """Units of output expressions: those of every expression, ``sigma(p)`` in
+    the units of the state p, ``var`` squared, ``cov`` their product, ``corr``
+    dimensionless; ``residual_sigma`` and the matrices ``E F Q`` are free."""
+    env = ctx.common_units()
+
+    def path_units(node: X.Node) -> D.Unit:
+        if isinstance(node, X.Index):
+            node = node.base
+        g = groups.get(node.dotted) if isinstance(node, X.Name) else None
+        return D.si(g.units) if g is not None else None
+
+    def product(call: X.Call) -> D.Unit:
+        a, b = (path_units(x) for x in call.args[:2])
+        return None if a is None or b is None else a * b
+
+    def var(call: X.Call) -> D.Unit:
+        u = path_units(call.args[0])
+        return None if u is None else u ** 2
+
+    env.special.update({
+        "sigma": lambda call: path_units(call.args[0]),
+        "var": var,
+        "cov": product,
+        "corr": lambda call: D.DIMENSIONLESS,
+        "residual_sigma": lambda call: None,
+    })
+    return env
+
+
 def build_outputs(ctx: Context, node: YNode | None, measurements=()) -> list[OutputDef]:
     r = ctx.report
     seq = V.sequence(node, r, "outputs")
@@ -146,6 +177,8 @@ def build_outputs(ctx: Context, node: YNode | None, measurements=()) -> list[Out
                         r.error(e.span, f"plot {which} must be a scalar or a 3-vector (got {X.describe(value)})", "take components or norm()")
                         e = None
                     elif value is None:
+                        e = None
+                    elif not ctx.checker.dimensions(e, n, output_units(ctx, groups), f"plot {which}")[0]:
                         e = None
                 exprs.append(e)
             texts = {f: V.text(pm.get(f), r, f"plot {f}") for f in ("title", "x_label", "y_label")}

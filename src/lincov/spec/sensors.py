@@ -16,9 +16,10 @@ from lincov import expr as X
 from lincov.spec import quantities as Q
 from lincov.spec import values as V
 from lincov.spec.bodies import RESERVED
-from lincov.spec.context import Context
+from lincov.spec import dimensions as D
+from lincov.spec.context import BODY_UNITS, PLATFORM_UNITS, Context
 from lincov.spec.diagnostics import did_you_mean, got
-from lincov.spec.expressions import BODY_SCALARS, components, placeholder, scalar, vector
+from lincov.spec.expressions import BODY_SCALARS, Expected, components, placeholder, scalar, vector
 from lincov.spec.includes import Definition
 from lincov.spec.mission import (
     AssociatedBody,
@@ -225,6 +226,26 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
     stand_ins = {"host": "platform", **{a.name: ("platform" if a.type.startswith("platform") else a.type) for a in assoc.values()}}
     special = ctx.frame_specials(host_ok=True, stand_ins=stand_ins)
 
+    # units of the same names (docs/EXPRESSIONS.md "Units"); invalid names stay free
+    units_base: dict[str, object] = {p.name: p.units for p in params.values()}
+    for q in ("r", "v", "a", "S"):
+        units_base[f"host.{q}"] = PLATFORM_UNITS[q]
+    for a in assoc.values():
+        for q in ("r", "v", "a"):
+            units_base[f"{a.name}.{q}"] = PLATFORM_UNITS[q]
+        if a.type == "celestial_body":
+            units_base.update({f"{a.name}.{q}": u for q, u in BODY_UNITS.items()})
+        else:
+            units_base[f"{a.name}.S"] = PLATFORM_UNITS["S"]
+    term_units: dict[str, object] = {n: t[2] for n, t in raw_terms.items()}
+    state_units = {**term_units, "host.dr": "m", "host.dv": "m/s"}
+    far_units: dict[str, object] = {n: raw_terms[n.split(".", 1)[1]][2] for n in far_terms}
+    common_units = ctx.common_units()
+    support_units: dict[str, object] = {}
+
+    def make_units(extra: dict) -> D.Units:
+        return common_units.with_names({**units_base, **support_units, **extra})
+
     def make_scope(extra: dict, context: str, unavailable: dict[str, str]) -> X.Scope:
         values = ctx.common_values()
         values.update(base)
@@ -242,7 +263,8 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
     for k, (key, value) in enumerate(support_keys):
         later = {n.text: f"'{n.text}' is defined later in support; support equations are evaluated in order" for n, _ in support_keys[k:]}
         scope = make_scope(support_values, f"the support equations of {what}", {**unavailable_all, **later})
-        e, val = ck.check(value, scope, f"support '{key.text}'", ("scalar", "vector", "matrix"))
+        e, val, su = ck.check_units(value, scope, f"support '{key.text}'", ("scalar", "vector", "matrix"), make_units({}))
+        support_units[key.text] = su
         if e is not None and val is not None:
             support[key.text] = e
             support_values[key.text] = placeholder(key.text, 3 if X.is_vector(val) else 1) if not X.is_matrix(val) else val
@@ -262,39 +284,62 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
         rate = noise = tau = sigma = None
         tshape = ("vector",) if shape == 3 else ("scalar",)
         noise_units = f"({units})^2/s"
+        value_units = make_units({})
+        noise_expect = Expected(noise_units, f"the square of the units of '{tname}' per second",
+                                "a white-noise intensity is in (term units)^2/s")
         if form == "rate":
             rate, val = ck.check(tm.get("rate"), dyn_scope, f"rate of '{tname}'", tshape)
             if val is not None:
+                n_rate = len(r)
                 ck.linear(rate, tm.get("rate"), val, states, f"rate of '{tname}'")
-            noise = _load_expr(ctx, tm.get("noise"), value_scope, f"noise of '{tname}'", noise_units, shape)
+                if len(r) == n_rate:  # a non-linear rate is one mistake: its units are not judged too
+                    ck.dimensions(rate, tm.get("rate"), make_units(state_units), f"rate of '{tname}'",
+                                  Expected(f"({units})/s", f"the units of '{tname}' per second",
+                                           f"a rate is the time derivative of '{tname}'"))
+            noise = _load_expr(ctx, tm.get("noise"), value_scope, f"noise of '{tname}'", noise_units, shape, value_units, noise_expect)
         elif form == "markov":
             mm = V.mapping(tm.get("markov"), r, f"markov of '{tname}'", MARKOV)
             if mm is not None:
-                tau = _load_expr(ctx, mm.get("tau"), value_scope, f"markov tau of '{tname}'", "s", shape)
+                tau = _load_expr(ctx, mm.get("tau"), value_scope, f"markov tau of '{tname}'", "s", shape, value_units,
+                                 Expected("s", "a time", "tau is the correlation time of the Gauss-Markov process"))
                 has = [k for k in ("sigma", "noise") if k in mm.keys()]
                 if len(has) != 1:
                     r.error(mm.span, f"markov of '{tname}' takes sigma or noise, exactly one" + (f" (got {', '.join(has)})" if has else ""), "sigma: steady-state 1-sigma; noise: white-noise intensity")
-                sigma = _load_expr(ctx, mm.get("sigma"), value_scope, f"markov sigma of '{tname}'", units, shape)
-                noise = _load_expr(ctx, mm.get("noise"), value_scope, f"markov noise of '{tname}'", noise_units, shape)
+                sigma = _load_expr(ctx, mm.get("sigma"), value_scope, f"markov sigma of '{tname}'", units, shape, value_units,
+                                   Expected(units, f"the units of '{tname}'", "a steady-state sigma is in the term's units"))
+                noise = _load_expr(ctx, mm.get("noise"), value_scope, f"markov noise of '{tname}'", noise_units, shape, value_units, noise_expect)
         elif form == "random_walk":
             rm = V.mapping(tm.get("random_walk"), r, f"random_walk of '{tname}'", RANDOM_WALK)
             if rm is not None:
-                noise = _load_expr(ctx, rm.get("noise"), value_scope, f"random_walk noise of '{tname}'", noise_units, shape)
+                noise = _load_expr(ctx, rm.get("noise"), value_scope, f"random_walk noise of '{tname}'", noise_units, shape, value_units, noise_expect)
         terms[tname] = ErrorTerm(tname, units, shape, form, rate, noise, tau, sigma, key.span)  # type: ignore[arg-type]
     velocity_error = None
     if m.get("velocity_error") is not None:
         velocity_error, val = ck.check(m.get("velocity_error"), make_scope({**support_values, **state_values}, f"the velocity_error of {what}", {}), "velocity_error", ("vector",))
         if val is not None:
+            n_ve = len(r)
             ck.linear(velocity_error, m.get("velocity_error"), val, states, "velocity_error")
+            if len(r) == n_ve:
+                ck.dimensions(velocity_error, m.get("velocity_error"), make_units(state_units), "velocity_error",
+                              Expected("m/s^2", "an acceleration", "velocity_error is added to the host's velocity-error rate e_v'"))
     meas_unavailable = {"host.dr": no_states_reason + "; the sensitivity is derived from the measurement", "host.dv": no_states_reason + "; the sensitivity is derived from the measurement"}
     measurement = None
     if m.get("measurement") is not None:
         scope = make_scope({**support_values, **term_values, **far_terms}, f"the measurement of {what}", meas_unavailable)
-        measurement, _ = ck.check(m.get("measurement"), scope, "measurement", ("scalar",))
+        measurement, _, meas_units = ck.check_units(m.get("measurement"), scope, "measurement", ("scalar",),
+                                                    make_units({**term_units, **far_units}))
+    else:
+        meas_units = None
+    sens_units = make_units({})
+    sensitivity, meas_units = _sensitivity(ctx, m, what, assoc, raw_terms, value_scope, sens_units, meas_units,
+                                           m.get("measurement") is not None)
     variance = None
     if m.get("variance") is not None:
-        variance, _ = ck.check(m.get("variance"), value_scope, "variance", ("scalar",))
-    sensitivity = _sensitivity(ctx, m, what, assoc, raw_terms, value_scope)
+        expect = None
+        if meas_units is not None:
+            expect = Expected(meas_units ** 2, "the square of the measurement's units",
+                              "a variance is alpha^2 of the measurement noise, e.g. sigma^2")
+        variance, _ = ck.check(m.get("variance"), value_scope, "variance", ("scalar",), make_units({}), expect)
     if measurement is not None and sensitivity and support_actual is not None and len(r) == n_before:
         wrt: dict[str, object] = {"host.dr": base["host.r"], "host.dv": base["host.v"]}
         for a in assoc.values():
@@ -310,7 +355,7 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
         r.error(m.span, f"{what} takes measurements but has no variance", "add 'variance:' (alpha^2 of the measurement noise)")
     if m.get("variance") is not None and m.get("measurement") is None and m.get("sensitivity") is None:
         r.error(m.key_node("variance").span, f"{what} has a variance but no measurement or sensitivity", "add 'measurement:' or remove 'variance:'")
-    constraints = _constraints(ctx, m, what, assoc, value_scope, bad_assoc)
+    constraints = _constraints(ctx, m, what, assoc, value_scope, bad_assoc, make_units({}))
     if len(r) > n_before:
         return None
     return SensorDef(
@@ -371,7 +416,8 @@ class _Disagree(Exception):
         self.given, self.derived = given, derived
 
 
-def _load_expr(ctx: Context, node: YNode | None, scope: X.Scope, what: str, units: str, shape: int) -> Expr | None:
+def _load_expr(ctx: Context, node: YNode | None, scope: X.Scope, what: str, units: str, shape: int,
+               env: D.Units | None = None, expect: Expected | None = None) -> Expr | None:
     """A load (tau, sigma, noise): a number, a quantity in ``units``, or an expression."""
     if node is None:
         return None
@@ -387,11 +433,14 @@ def _load_expr(ctx: Context, node: YNode | None, scope: X.Scope, what: str, unit
         text = "[" + ", ".join(repr(x) for x in v) + "]"
         return Expr(text, node.span, X.parse(text))
     shapes = ("scalar", "vector") if shape == 3 else ("scalar",)
-    e, _ = ctx.checker.check(node, scope, what, shapes)
-    return e
+    e, value = ctx.checker.check(node, scope, what, shapes, env, expect)
+    return e if value is not None else None
 
 
 def _looks_like_quantity(text: str) -> bool:
+    """``"1e-9 s/s"``: a number then units.  Text that reads as an expression
+    (``"2 * q * (norm(host.r)/7e6)^2"``) is an expression, even when it starts
+    with a number: a quantity never parses as one (a number and a name side by side)."""
     parts = text.strip().split(None, 1)
     if len(parts) != 2:
         return False
@@ -399,7 +448,11 @@ def _looks_like_quantity(text: str) -> bool:
         float(parts[0])
     except ValueError:
         return False
-    return True
+    try:
+        X.parse(text)
+    except X.ExprError:
+        return True
+    return False
 
 
 def _implementations(ctx: Context, m: YMap, what: str, params: dict[str, Parameter], raw_terms: dict, bad_params=(), bad_terms=()):
@@ -453,36 +506,53 @@ def _implementations(ctx: Context, m: YMap, what: str, params: dict[str, Paramet
     return impls, shapes
 
 
-def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict, scope: X.Scope) -> dict[str, Expr] | None:
+def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict, scope: X.Scope,
+                 env: D.Units, meas_units: D.Unit, has_measurement: bool) -> tuple[dict[str, Expr] | None, D.Unit]:
+    """The explicit sensitivities, and the measurement's units: those of the
+    measurement, or else those the first sensitivity implies (b = dh/dx is in
+    measurement units per state units), which the others must then agree with."""
     r = ctx.report
     node = m.get("sensitivity")
     if node is None:
-        return None
+        return None, meas_units
     sm = V.mapping(node, r, f"{what} sensitivity")
     if sm is None:
-        return None
+        return None, meas_units
     allowed: dict[str, int] = {"host.dr": 3, "host.dv": 3}
+    state_units: dict[str, str] = {"host.dr": "m", "host.dv": "m/s"}
     for n, t in raw_terms.items():
         allowed[n] = t[3]
+        state_units[n] = t[2]
     for a in assoc.values():
         if a.type != "celestial_body":
             allowed[f"{a.name}.dr"] = 3
             allowed[f"{a.name}.dv"] = 3
+            state_units[f"{a.name}.dr"], state_units[f"{a.name}.dv"] = "m", "m/s"
         if a.type == "platform_with_same_sensor":
             for n, t in raw_terms.items():
                 allowed[f"{a.name}.{n}"] = t[3]
+                state_units[f"{a.name}.{n}"] = t[2]
     out: dict[str, Expr] = {}
+    source = "the measurement's units" if has_measurement else "the units the other sensitivities give the measurement"
     for key, value in sm.entries:
         if key.text not in allowed:
             r.error(key.span, f"unknown sensitivity key '{key.text}' in {what}", did_you_mean(key.text, allowed, "allowed keys"))
             continue
-        e, _ = ctx.checker.check(value, scope, f"sensitivity to {key.text}", ("vector",) if allowed[key.text] == 3 else ("scalar",))
-        if e is not None:
+        expect = None
+        su = D.si(state_units[key.text])
+        if meas_units is not None:
+            expect = Expected(meas_units / su, f"{source} per units of {key.text} ({D.show(su)})",
+                              "a sensitivity is the derivative of the measurement with respect to the state")
+        e, val, u = ctx.checker.check_units(value, scope, f"sensitivity to {key.text}", ("vector",) if allowed[key.text] == 3 else ("scalar",), env, expect)
+        if e is not None and val is not None:
             out[key.text] = e
-    return out
+            if meas_units is None and u is not None:
+                meas_units = u * su
+    return out, meas_units
 
 
-def _constraints(ctx: Context, m: YMap, what: str, assoc: dict, scope: X.Scope, bad_assoc=frozenset()) -> list[ConstraintDef]:
+def _constraints(ctx: Context, m: YMap, what: str, assoc: dict, scope: X.Scope, bad_assoc=frozenset(),
+                 env: D.Units | None = None) -> list[ConstraintDef]:
     r = ctx.report
     seq = V.sequence(m.get("constraints"), r, f"{what} constraints")
     out: list[ConstraintDef] = []
@@ -512,7 +582,7 @@ def _constraints(ctx: Context, m: YMap, what: str, assoc: dict, scope: X.Scope, 
             if target is not None:
                 out.append(ConstraintDef("range", target, lo, hi, None, cm.span))
         elif "expr" in cm.keys():
-            e, _ = ctx.checker.check(cm.get("expr"), scope, "constraint", ("condition",))
+            e, _ = ctx.checker.check(cm.get("expr"), scope, "constraint", ("condition",), env)
             if e is not None:
                 out.append(ConstraintDef("expr", None, None, None, e, cm.span))
     return out
