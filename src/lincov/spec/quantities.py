@@ -209,9 +209,33 @@ def _hint(expect: str | None) -> str:
     return "write a number (SI) or '<number> <unit>'"
 
 
+#: units that make a quantity an angle: a bare number there is refused (51.6 is not 51.6 rad)
+ANGLE_UNITS = ("rad", "deg", "degree", "radian", "arcsec", "arcmin", "mrad", "urad")
+
+
+def bare_angle(node: YScalar, expect: str | None) -> float | None:
+    """The number written, when a plain number (not 0) stands where an angle is expected."""
+    if expect is None or expect.strip() not in ANGLE_UNITS or isinstance(node.value, bool):
+        return None
+    v = node.value
+    if isinstance(v, str):
+        try:
+            v = float(v.strip())
+        except ValueError:
+            return None
+    if not isinstance(v, (int, float)) or not math.isfinite(float(v)) or float(v) == 0.0:
+        return None
+    return float(v)
+
+
 def quantity(node: YNode | None, expect: str | None, report: Report, what: str = "value") -> float | None:
     """A scalar quantity in SI, or ``None`` after reporting why not."""
     if node is None:
+        return None
+    if isinstance(node, YScalar) and bare_angle(node, expect) is not None:
+        v = bare_angle(node, expect)
+        report.error(node.span, f"{what}: a bare number where an angle is expected (got {node.text})",
+                     f"write the unit: '{node.text.strip()} deg' or '{math.radians(v):.3g} rad' (0 alone is allowed)")
         return None
     if isinstance(node, YScalar):
         v = node.value

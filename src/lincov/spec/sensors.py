@@ -356,12 +356,51 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
     if m.get("variance") is not None and m.get("measurement") is None and m.get("sensitivity") is None:
         r.error(m.key_node("variance").span, f"{what} has a variance but no measurement or sensitivity", "add 'measurement:' or remove 'variance:'")
     constraints = _constraints(ctx, m, what, assoc, value_scope, bad_assoc, make_units({}))
+    if len(r) == n_before:
+        _signs(ctx, terms, variance, meas_units, impls, params)
     if len(r) > n_before:
         return None
     return SensorDef(
         name, label, description, assoc, params, terms, support, measurement, sensitivity, variance, velocity_error,
         tuple(constraints), impls, default_impl, d.key.span,
     )
+
+
+def _signs(ctx: Context, terms: dict[str, ErrorTerm], variance: Expr | None, meas_units: D.Unit,
+           impls: dict[str, Implementation], params: dict[str, Parameter]) -> None:
+    """Signs known at load: tau > 0, sigma, noise and variance >= 0, evaluated
+    with every implementation's parameters.  An expression of the trajectory
+    (``host.r``...) is not known here: the engine checks the variance over the run."""
+    checks: list[tuple[Expr, str, str, str, str]] = []  # expr, label, rule, units, hint
+    for t in terms.values():
+        if t.tau is not None:
+            checks.append((t.tau, f"markov tau of '{t.name}'", "positive", "s",
+                           "tau is the correlation time of the Gauss-Markov process: tau > 0"))
+        if t.sigma is not None:
+            checks.append((t.sigma, f"markov sigma of '{t.name}'", "not negative", t.units, "a steady-state 1-sigma is >= 0"))
+        if t.noise is not None:
+            checks.append((t.noise, f"noise of '{t.name}'", "not negative", f"({t.units})^2/s", "a white-noise intensity is >= 0"))
+    if variance is not None:
+        checks.append((variance, "variance", "not negative", D.show(meas_units ** 2) if meas_units is not None else "",
+                       "a variance is alpha^2 of the measurement noise, e.g. sigma^2"))
+    constants: dict[str, object] = {n: c.value for n, c in ctx.constants.items()}
+    constants.update({"start": ctx.start, **({"end": ctx.end} if ctx.end is not None else {})})
+    for e, label, rule, units, hint in checks:
+        used = {n for n, _ in X.names_in(e.tree)}
+        for impl in impls.values() if impls else [None]:
+            values = dict(constants)
+            if impl is not None:
+                values.update(impl.parameters)
+            try:
+                numbers = [float(x) for x in components(X.to_sympy(e.tree, X.Scope(values, {}, label)))]
+            except (X.ExprError, TypeError, ValueError, RecursionError):
+                break  # a name of the trajectory (or a matrix): not known at load
+            bad = [x for x in numbers if (x <= 0 if rule == "positive" else x < 0)]
+            if bad:
+                shown = D.show(D.si(units)) if units else ""
+                where = f" with implementation '{impl.name}'" if impl is not None and used & set(params) else ""
+                ctx.report.error(e.span, f"{label} must be {rule} (got {bad[0]:g}{' ' + shown if shown and shown != '1' else ''}{where})", hint)
+                break
 
 
 def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity: dict[str, Expr], wrt: dict, h_scope, s_scope) -> None:

@@ -76,6 +76,10 @@ def build_simulation(ctx: Context, node: YNode | None, top_span: Span) -> Simula
         r.error(m.span, "simulation needs a step or phases", "add 'step: 1 s' or 'phases: [{until: end, step: 1 s}]'")
     elif step_node is not None:
         step = _step(ctx, step_node, "simulation step")
+        if step is not None and ok and step > end - start + TOLERANCE:
+            r.error(step_node.span, f"simulation step is longer than the run (got {step:g} s; the run lasts {end - start:g} s)",
+                    "give a step no longer than end - start")
+            step = None
         if step is not None and end is not None:
             phases.append((end, step))
     else:
@@ -90,6 +94,10 @@ def build_simulation(ctx: Context, node: YNode | None, top_span: Span) -> Simula
             if until is not None and previous is not None and until <= previous + TOLERANCE:
                 r.error(pm.get("until").span, f"phases must follow one another: phase {k + 1} ends at {until:g} s, not after {previous:g} s", "give increasing 'until' times")
                 until = None
+            if step is not None and ok and step > end - start + TOLERANCE:
+                r.error(pm.get("step").span, f"phase {k + 1} step is longer than the run (got {step:g} s; the run lasts {end - start:g} s)",
+                        "give a step no longer than end - start (a phase's last step is shortened to end at 'until')")
+                step = None
             if until is not None and step is not None:
                 phases.append((until, step))
             previous = until if until is not None else None

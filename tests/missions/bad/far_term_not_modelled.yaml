@@ -20,12 +20,12 @@ platforms:
   b:
     type: orbiter
     central_body: earth
-    elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0.1}
+    elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0.1 rad}
     sensors: {radio: {sensor: radio, model: []}}
   d:
     type: orbiter
     central_body: earth
-    elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0.2}
+    elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0.2 rad}
     sensors: {radio: {sensor: radio}}
 measurements:
   - {sensor: a.radio, other: [b, d], frequency: 1 Hz}

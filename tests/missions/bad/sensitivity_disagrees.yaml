@@ -20,7 +20,7 @@ sensors:
     implementations: {x: {parameters: {sigma: 1 m}, initial: {bias: 1e-9 s}}}
 platforms:
   a: {type: orbiter, central_body: earth, elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0}, sensors: {ranger: {sensor: rng}}}
-  b: {type: orbiter, central_body: earth, elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0.1}}
+  b: {type: orbiter, central_body: earth, elements: {a: 7000 km, e: 0, i: 0, raan: 0, argp: 0, nu: 0.1 rad}}
 measurements: [{sensor: a.ranger, other: b, frequency: 1 Hz}]
 simulation: {end: 1 h, step: 10 s}
 initial_covariance: {a.r: 1 km, a.v: 1 m/s, b.r: 1 km, b.v: 1 m/s}

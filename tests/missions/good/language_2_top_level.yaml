@@ -35,7 +35,7 @@ simulation: {end: 10 min, step: 1 s}
 initial_covariance:
   atlantis.r: 100 m
   atlantis.v: 0.1 m/s
-  atlantis.tracker.bias: 1e-5
+  atlantis.tracker.bias: 1e-5 rad
   station.r: 10 m
   station.v: 0.01 m/s
 outputs:
