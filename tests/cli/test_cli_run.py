@@ -75,8 +75,10 @@ def test_numerical_failure_exits_3(tmp_path, backend):
     # a negative white-noise intensity drains the clock bias variance (1e-12 s^2) below zero
     # within seconds: exit 3, naming the time, the block and the likely cause; the results up
     # to the last good output time are written, marked incomplete (reference: the engine's
-    # partial result of the same mission)
-    text = (MISSIONS / "orbiter_beacon.yaml").read_text().replace("noise: 1e-22", "noise: -1e-13")
+    # partial result of the same mission).  A negative number is refused at load; written as an
+    # expression of the trajectory its sign is known only over the run
+    text = (MISSIONS / "orbiter_beacon.yaml").read_text().replace(
+        "noise: 1e-22", "noise: -1e-13 * norm(host.r) / norm(host.r)")
     text = text.replace("end: 2 h", "end: 10 min")
     path = tmp_path / "neg.yaml"
     path.write_text(text)

@@ -229,9 +229,11 @@ def test_update_form_validity(tmp_path):
 def test_range_rate_to_a_beacon_folds_velocity_into_the_body_frame_error(tmp_path):
     # reference: central differences of the range rate with the beacon's inertial state
     # r_i = R(t) (r_b + e), v_i = w x r_i (a body-fixed position error moves with the Earth)
+    # (a range rate: m/s, so the clock term is c * drift and the variance (m/s)^2, its number in 1/s)
     path = _variant(tmp_path, "orbiter_beacon.yaml", lambda s: s.replace(
         "measurement: rho + c*(clock_bias + delay_bias)",
-        "measurement: dot(other.r - host.r, other.v - host.v) / rho + c*clock_bias"))
+        "measurement: dot(other.r - host.r, other.v - host.v) / rho + c*clock_drift").replace(
+        "variance: sigma^2", "variance: (1e-3 * sigma)^2"))
     problem = lincov.formulate(lincov.load(path))
     (meas,) = problem.measurements
     t = 777.0

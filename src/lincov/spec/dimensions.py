@@ -57,6 +57,11 @@ def show(u: Unit) -> str:
     return text or "1"
 
 
+def phrase(u: pint.Unit) -> str:
+    """'in m^2' or 'dimensionless' (after 'must be')."""
+    return "dimensionless" if show(u) == "1" else f"in {show(u)}"
+
+
 def same(a: pint.Unit, b: pint.Unit) -> bool:
     return a.dimensionality == b.dimensionality
 

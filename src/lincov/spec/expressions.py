@@ -195,7 +195,7 @@ class Checker:
             want = D.si(expect.units) if isinstance(expect.units, str) else expect.units
             if want is not None and not D.same(u, want):
                 why = f", {expect.why}" if expect.why else ""
-                self.report.error(e.span, f"{what} must be in {D.show(want)}{why} (got {D.show(u)}: '{_short(e.text)}')",
+                self.report.error(e.span, f"{what} must be {D.phrase(want)}{why} (got {D.show(u)}: '{_short(e.text)}')",
                                   expect.hint)
                 return False, None
         return True, u

@@ -374,14 +374,14 @@ def _signs(ctx: Context, terms: dict[str, ErrorTerm], variance: Expr | None, mea
     checks: list[tuple[Expr, str, str, str, str]] = []  # expr, label, rule, units, hint
     for t in terms.values():
         if t.tau is not None:
-            checks.append((t.tau, f"markov tau of '{t.name}'", "positive", "s",
+            checks.append((t.tau, f"markov tau of '{t.name}'", "be positive", "s",
                            "tau is the correlation time of the Gauss-Markov process: tau > 0"))
         if t.sigma is not None:
-            checks.append((t.sigma, f"markov sigma of '{t.name}'", "not negative", t.units, "a steady-state 1-sigma is >= 0"))
+            checks.append((t.sigma, f"markov sigma of '{t.name}'", "not be negative", t.units, "a steady-state 1-sigma is >= 0"))
         if t.noise is not None:
-            checks.append((t.noise, f"noise of '{t.name}'", "not negative", f"({t.units})^2/s", "a white-noise intensity is >= 0"))
+            checks.append((t.noise, f"noise of '{t.name}'", "not be negative", f"({t.units})^2/s", "a white-noise intensity is >= 0"))
     if variance is not None:
-        checks.append((variance, "variance", "not negative", D.show(meas_units ** 2) if meas_units is not None else "",
+        checks.append((variance, "variance", "not be negative", D.show(meas_units ** 2) if meas_units is not None else "",
                        "a variance is alpha^2 of the measurement noise, e.g. sigma^2"))
     constants: dict[str, object] = {n: c.value for n, c in ctx.constants.items()}
     constants.update({"start": ctx.start, **({"end": ctx.end} if ctx.end is not None else {})})
@@ -395,11 +395,11 @@ def _signs(ctx: Context, terms: dict[str, ErrorTerm], variance: Expr | None, mea
                 numbers = [float(x) for x in components(X.to_sympy(e.tree, X.Scope(values, {}, label)))]
             except (X.ExprError, TypeError, ValueError, RecursionError):
                 break  # a name of the trajectory (or a matrix): not known at load
-            bad = [x for x in numbers if (x <= 0 if rule == "positive" else x < 0)]
+            bad = [x for x in numbers if (x <= 0 if rule == "be positive" else x < 0)]
             if bad:
                 shown = D.show(D.si(units)) if units else ""
                 where = f" with implementation '{impl.name}'" if impl is not None and used & set(params) else ""
-                ctx.report.error(e.span, f"{label} must be {rule} (got {bad[0]:g}{' ' + shown if shown and shown != '1' else ''}{where})", hint)
+                ctx.report.error(e.span, f"{label} must {rule} (got {bad[0]:g}{' ' + shown if shown and shown != '1' else ''}{where})", hint)
                 break
 
 
@@ -572,7 +572,7 @@ def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict,
                 allowed[f"{a.name}.{n}"] = t[3]
                 state_units[f"{a.name}.{n}"] = t[2]
     out: dict[str, Expr] = {}
-    source = "the measurement's units" if has_measurement else "the units the other sensitivities give the measurement"
+    source = "the measurement's units" if has_measurement else ""
     for key, value in sm.entries:
         if key.text not in allowed:
             r.error(key.span, f"unknown sensitivity key '{key.text}' in {what}", did_you_mean(key.text, allowed, "allowed keys"))
@@ -580,13 +580,14 @@ def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict,
         expect = None
         su = D.si(state_units[key.text])
         if meas_units is not None:
-            expect = Expected(meas_units / su, f"{source} per units of {key.text} ({D.show(su)})",
+            expect = Expected(meas_units / su, f"{source} ({D.show(meas_units)}) per units of {key.text} ({D.show(su)})",
                               "a sensitivity is the derivative of the measurement with respect to the state")
         e, val, u = ctx.checker.check_units(value, scope, f"sensitivity to {key.text}", ("vector",) if allowed[key.text] == 3 else ("scalar",), env, expect)
         if e is not None and val is not None:
             out[key.text] = e
             if meas_units is None and u is not None:
                 meas_units = u * su
+                source = f"the measurement's units that the sensitivity to {key.text} implies"
     return out, meas_units
 
 
