@@ -35,14 +35,17 @@ def frame_ref(node, aliases: dict[str, str]) -> tuple[str, str | None]:
 
 
 def make_scope(values: dict, world, aliases: dict[str, str] | None = None, context="an expression",
-               extra_special: dict | None = None) -> ex.Scope:
+               extra_special: dict | None = None, actual: dict[str, str] | None = None) -> ex.Scope:
+    """``aliases`` maps the names written in frame references to the names
+    whose signals build the frame; ``actual`` maps a template's generic names
+    (``host``, ``other``) to the actual platforms, for their ``body()`` frame."""
     aliases = aliases or {}
 
     def dcm(args, kwargs, offset):
         if len(args) != 2 or kwargs:
             raise ex.ExprError("dcm(from_frame, to_frame) takes two frames", offset)
-        a = world.frame_to_inertial(*frame_ref(args[0], aliases))
-        b = world.frame_to_inertial(*frame_ref(args[1], aliases))
+        a = world.frame_to_inertial(*frame_ref(args[0], aliases), actual)
+        b = world.frame_to_inertial(*frame_ref(args[1], aliases), actual)
         # v_to = C_to' C_from v_from
         return sp.ImmutableMatrix(sp.Matrix(b).T * sp.Matrix(a))
 
@@ -60,6 +63,8 @@ def build_in(e: Expr, scope: ex.Scope):
         fail(e.span, f"in '{e.text}': {err.message}", getattr(err, "hint", None))
     except KeyError as err:
         fail(e.span, f"in '{e.text}': unknown frame or object {err}")
+    except ValueError as err:  # an attitude loop
+        fail(e.span, f"in '{e.text}': {err}")
 
 
 def build(e: Expr, values: dict, world, aliases: dict[str, str] | None = None, context="an expression"):

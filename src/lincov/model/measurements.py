@@ -125,7 +125,10 @@ class Formulator:
                 kinds.append((assoc, ptype, far.model if far else ()))
         host_type = self.mission.platforms[m.platform].type
         shapes = tuple(isinstance(v, sp.MatrixBase) for v in parameter_values(self.mission, m).values())
-        return (m.sensor, m.model, host_type, tuple(kinds), shapes)
+        # body(host), body(other): the actual platforms' attitudes shape the template
+        attitudes = (self.mission.platforms[m.platform].attitude,
+                     *(self.mission.platforms[n].attitude for n in targets.values() if n in self.mission.platforms))
+        return (m.sensor, m.model, host_type, tuple(kinds), shapes, attitudes)
 
     # -------------------------------------------------------------- templates
     def template(self, m: Manifestation, targets: dict[str, str]) -> Template:
@@ -169,11 +172,12 @@ class Formulator:
                     if n in far.model:
                         error_syms[f"{assoc}.{n}"] = _flat(v)
         aliases = {"host": "host", **{a: a for a in targets}}
+        actual = {"host": m.platform, **{a: n for a, n in targets.items() if n in mission.platforms}}
         ctx = f"sensor {sensor.name}"
-        scope = make_scope(values, self.world, aliases, ctx)
+        scope = make_scope(values, self.world, aliases, ctx, actual=actual)
         for name, e in sensor.support.items():
             values[name] = build_in(e, scope)
-            scope = make_scope(values, self.world, aliases, ctx)
+            scope = make_scope(values, self.world, aliases, ctx, actual=actual)
 
         term_keys = [k for k in error_syms if not k.endswith((".dr", ".dv"))]
         zero = {s: 0 for k in term_keys for s in error_syms[k] if isinstance(s, sp.Symbol)}

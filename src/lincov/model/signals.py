@@ -132,6 +132,18 @@ def two_vector_dcm(primary_axis: str, primary, secondary_axis: str, secondary) -
     return sp.ImmutableMatrix(sp.Matrix.vstack(*[ax.T for ax in axes]))
 
 
+def attitude_frame(text: str) -> tuple[str, str | None]:
+    """A frame reference as written (``ric(sat1)``, ``los``) -> (frame, argument)."""
+    from lincov import expr as ex
+
+    node = ex.parse(text)
+    if isinstance(node, ex.Name):
+        return node.dotted, None
+    if isinstance(node, ex.Call) and len(node.args) == 1 and isinstance(node.args[0], ex.Name):
+        return node.func, node.args[0].dotted
+    raise ValueError(f"not a frame reference: {text!r}")
+
+
 class World:
     """The nominal world of a single-body mission as SymPy values."""
 
@@ -191,18 +203,28 @@ class World:
         return values
 
     # ---- frames
-    def frame_to_inertial(self, frame: str, arg: str | None = None) -> sp.ImmutableMatrix:
-        """DCM from ``frame`` to inertial: v_inertial = C v_frame."""
+    def frame_to_inertial(self, frame: str, arg: str | None = None, actual: dict[str, str] | None = None,
+                          _depth: int = 0) -> sp.ImmutableMatrix:
+        """DCM from ``frame`` to inertial: v_inertial = C v_frame.
+
+        ``actual`` maps the generic names of a sensor template (``host``,
+        ``other``) to the actual platforms, whose ``attitude`` gives ``body()``.
+        The attitude frame (any frame of LANGUAGE.md section 9) is built on the
+        actual platforms' nominal states: the body frame follows the nominal
+        trajectory, so a sensitivity is not differentiated through it."""
         m = self.mission
         if frame == "inertial":
             return sp.ImmutableMatrix(sp.eye(3))
         if frame == "body_fixed":
             return self.rotation
         if frame == "body":
-            p = m.platforms[arg]
+            p = m.platforms[(actual or {}).get(arg, arg)]
             if p.attitude in (None, "inertial"):
                 return sp.ImmutableMatrix(sp.eye(3))
-            return self.frame_to_inertial(p.attitude)
+            if _depth > 8:
+                raise ValueError(f"the attitude of '{p.name}' refers to body frames in a loop")
+            inner, inner_arg = attitude_frame(p.attitude)
+            return self.frame_to_inertial(inner, inner_arg, None, _depth + 1)
         if frame == "ric":
             return ric_dcm(platform_vector(arg, "r"), platform_vector(arg, "v")).T
         if frame == "enu":

@@ -98,6 +98,11 @@ def expression_text(node: YNode) -> str | None:
     return node.value
 
 
+class Reported(X.ExprError):
+    """An expression refers to something already reported invalid (a sensor, a
+    platform): the expression is not built, and nothing more is said."""
+
+
 @dataclass(frozen=True)
 class Expected:
     """The units an expression must have: ``units`` (a units string or pint
@@ -116,6 +121,8 @@ class Checker:
         self.report = report
 
     def error(self, node: YScalar, exc: X.ExprError, what: str) -> None:
+        if isinstance(exc, Reported):
+            return
         span = span_at(node, exc.offset)
         self.report.error(span, f"{what}: {exc.message}", exc.hint or "")
 
@@ -145,7 +152,7 @@ class Checker:
         except X.ExprError as exc:
             if isinstance(node, YScalar):
                 self.error(node, exc, what)
-            else:
+            elif not isinstance(exc, Reported):
                 self.report.error(e.span, f"{what}: {exc.message}", exc.hint or "")
         except RecursionError:
             self.report.error(e.span, f"{what}: expression nested too deeply", "")

@@ -14,7 +14,7 @@ from lincov.spec import values as V
 from lincov.spec.context import Context
 from lincov.spec.covariance import Group, _resolve, state_groups
 from lincov.spec.diagnostics import did_you_mean, got
-from lincov.spec.expressions import matrix, scalar, vector
+from lincov.spec.expressions import Reported, matrix, scalar, vector
 from lincov.spec.mission import BrowseView, CovarianceView, OutputDef, PlotDef
 from lincov.spec.places import output_file_problem
 from lincov.spec.platforms import frame_text
@@ -33,6 +33,8 @@ def _path_size(ctx: Context, node: X.Node, groups: dict[str, Group]) -> int:
     if not isinstance(node, X.Name):
         raise X.ExprError("expected an error-state path such as atlantis.r or atlantis.radio.clock_bias", getattr(node, "offset", 0))
     g = groups.get(node.dotted)
+    if g is None and _under_invalid(ctx, node.dotted):
+        raise Reported("already reported", node.offset)
     if g is None:
         raise X.ExprError(f"unknown error-state path '{node.dotted}'", node.offset, did_you_mean(node.dotted, groups, "error states"))
     if k is not None:
@@ -40,6 +42,14 @@ def _path_size(ctx: Context, node: X.Node, groups: dict[str, Group]) -> int:
             raise X.ExprError(f"component [{k}] is out of range for '{node.dotted}'", node.offset)
         return 1
     return g.size
+
+
+def _under_invalid(ctx: Context, path: str) -> bool:
+    """A path under a platform or sensor manifestation reported invalid where it is written."""
+    platform = path.split(".")[0]
+    if platform in ctx.platform_info and platform not in ctx.platforms:
+        return True
+    return any(path == bad or path.startswith(bad + ".") for bad in ctx.invalid)
 
 
 def _bound_bodies(measurements, sensor: str) -> list[str]:
@@ -90,6 +100,8 @@ def output_scope(ctx: Context, tree: X.Node | None = None, measurements=()) -> X
     def residual(args, kwargs, offset):
         # residual_sigma(sensor) or residual_sigma(sensor, target): the target is
         # one of the bodies the sensor's measurements bind (analysis/expressions.py)
+        if args and isinstance(args[0], X.Name) and args[0].dotted not in manifestations and _under_invalid(ctx, args[0].dotted):
+            raise Reported("already reported", offset)
         if not 1 <= len(args) <= 2 or kwargs or not isinstance(args[0], X.Name) or args[0].dotted not in manifestations:
             got = args[0].dotted if args and isinstance(args[0], X.Name) else ""
             raise X.ExprError("residual_sigma() takes a sensor manifestation path", offset, did_you_mean(got, manifestations, "manifestations"))
