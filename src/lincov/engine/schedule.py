@@ -19,10 +19,26 @@ import numpy as np
 
 from lincov.engine.dynamics import _index
 from lincov.engine.expressions import Compiler
+from lincov.engine.psd import NumericalError
 from lincov.model.problem import Problem, Schedule
 
 #: time tolerance of every comparison of the run semantics (s)
 TIME_TOL = 1e-9
+
+
+class NegativeVariance(NumericalError):
+    """A measurement's variance alpha^2, an expression of the trajectory, came
+    out negative over the run (a variance known at load is checked there)."""
+
+    def __init__(self, time: float, block: str, name: str = "", value: float = 0.0, source: str = ""):
+        where = f" ({source})" if source else ""
+        message = (f"measurement {name}: variance {value:.6g} is negative at t = {time:.9g} s{where}; "
+                   "a variance is alpha^2 of the measurement noise: write it so that it stays >= 0")
+        super().__init__(time, block, message)
+        self.name, self.value, self.source = name, value, source
+
+    def __reduce__(self):
+        return (type(self), (self.time, self.block, self.name, self.value, self.source))
 
 
 def due_boundaries(times: np.ndarray, schedule: Schedule) -> np.ndarray:
@@ -143,6 +159,10 @@ class MeasurementPlan:
                     taken &= np.all(cf(Ss, t), axis=0)
                 bvals = np.ascontiguousarray(vals[:-1].T)
                 a2 = vals[-1]
+                negative = taken & (a2 < 0)
+                if negative.any():
+                    j = int(np.flatnonzero(negative)[0])
+                    raise NegativeVariance(float(t[j]), m.sensor, m.name, float(a2[j]), m.variance_source)
                 for j, k in enumerate(ks):
                     per_step.setdefault(int(k), []).append(Event(mi, idx, bvals[j], float(a2[j]), bool(taken[j])))
         return per_step

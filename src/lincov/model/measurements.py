@@ -285,6 +285,7 @@ class Formulator:
     def bind(self, m: Manifestation, targets: dict[str, str], schedule: int) -> Measurement:
         tpl = self.template(m, targets)
         mission = self.mission
+        sensor_def = mission.sensors[m.sensor]
         sub: dict = {}
         for q in QUANTITIES:
             for k in range(3):
@@ -357,6 +358,8 @@ class Formulator:
             sensitivity=sens,
             variance=bound(tpl.variance),
             constraints=constraints,
+            variance_source=(f"{sensor_def.variance.span}: variance '{sensor_def.variance.text}'"
+                             if sensor_def.variance is not None else ""),
         )
 
 

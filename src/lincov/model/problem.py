@@ -241,6 +241,8 @@ class Measurement:
     sensitivity: tuple[tuple[int, sp.Basic], ...]
     variance: sp.Basic
     constraints: tuple[Constraint, ...] = ()
+    #: where the variance is written, "FILE:LINE:COL: 'text'", for a run that finds it negative
+    variance_source: str = ""
 
 
 # --------------------------------------------------------------------------
