@@ -148,3 +148,45 @@ def test_an_attitude_loop_is_a_diagnostic(tmp_path):
     # attitude: body(sat1) on sat1 names itself: a diagnostic, not a RecursionError
     with pytest.raises(lincov.SpecError, match="refers to body frames in a loop"):
         _problem(tmp_path, "body(sat1)")
+
+
+ROVER = """\
+lincov: 1
+name: rover with an accelerometer bias
+bodies:
+  earth:
+    mu: 3.986004418e14 m^3/s^2
+    radius: 6378.137 km
+    rotation: "[0, 0, 7.2921159e-5] rad/s"
+sensors:
+  accel:
+    error_terms:
+      accel_bias: {units: m/s^2, shape: 3, constant: true}
+    velocity_error: accel_bias
+    implementations:
+      basic: {initial: {accel_bias: 1e-4 m/s^2}}
+platforms:
+  rover_1:
+    type: rover
+    body: earth
+    trajectory: {file: TRAJECTORY, columns: [t, x, y, z], frame: body_fixed}
+    sensors:
+      accel: {sensor: accel}
+simulation: {end: 5 min, step: 10 s}
+initial_covariance:
+  rover_1.r: 10 m
+  rover_1.v: 0.1 m/s
+"""
+
+
+def test_a_rover_velocity_error_is_rotated_into_its_body_frame(tmp_path):
+    # docs/FORMULATION.md: a rover's errors are in the rotating body frame, so
+    # e_v' = u_v + R(t)' velocity_error, with R(t) body-fixed -> inertial
+    path = tmp_path / "rover.yaml"
+    csv = Path(__file__).resolve().parents[1] / "missions" / "good" / "rover.csv"
+    path.write_text(ROVER.replace("TRAJECTORY", str(csv)))
+    problem = lincov.formulate(lincov.load(path))
+    t = 123.0
+    F = _dense_F(problem, {}, t)
+    block = F[_group(problem, "rover_1.v"), _group(problem, "rover_1.accel.accel_bias")]
+    np.testing.assert_allclose(block, _body_fixed_to_inertial(t).T, rtol=1e-12, atol=1e-15)

@@ -3,7 +3,7 @@
 Platform error dynamics (thesis 3.1, 3.2):
     orbiters and vehicles with a central body:  e_r' = e_v,  e_v' = G_R e_r + u_v + sum(velocity errors)
     free-space vehicles:                        e_r' = e_v,  e_v' = u_v + sum(velocity errors)
-    rovers (errors in the body frame):          e_r' = e_v,  e_v' = u_v
+    rovers (errors in the body frame):          e_r' = e_v,  e_v' = u_v + R(t)' sum(velocity errors)
     beacons (position error fixed in the body frame): e_r' = 0
 Sensor error terms (LANGUAGE.md section 5): a linear ``rate`` (+ ``noise``), a
 first-order Gauss-Markov process ``x' = -x/tau + u`` with intensity
@@ -216,5 +216,9 @@ def formulate_dynamics(mission: Mission, layout: Layout, world: World, signal_sy
                     fail(sensor.velocity_error.span, f"sensor {sensor.name} has a velocity_error but its host "
                                                      f"{p.name} is a beacon, which has no velocity error")
                 A = linear(sensor.velocity_error, "velocity_error")
+                if p.type == "rover":
+                    # a rover's errors are in the body frame; velocity_error is written in the
+                    # inertial frame (host.S, the IMU's misalignment): rotate it, R(t)' A
+                    A = sp.ImmutableMatrix(sp.Matrix(world.rotation).T * sp.Matrix(A))
                 scatter(F, v, A, f"{m.path}: velocity error into {v}")
     return F.blocks(signal_symbols), Q.blocks(signal_symbols)
