@@ -184,7 +184,8 @@ def test_a_rover_velocity_error_is_rotated_into_its_body_frame(tmp_path):
     # e_v' = u_v + R(t)' velocity_error, with R(t) body-fixed -> inertial
     path = tmp_path / "rover.yaml"
     csv = Path(__file__).resolve().parents[1] / "missions" / "good" / "rover.csv"
-    path.write_text(ROVER.replace("TRAJECTORY", str(csv)))
+    (tmp_path / "rover.csv").write_text(csv.read_text())
+    path.write_text(ROVER.replace("TRAJECTORY", "rover.csv"))
     problem = lincov.formulate(lincov.load(path))
     t = 123.0
     F = _dense_F(problem, {}, t)

@@ -86,13 +86,13 @@ def test_a_mismatch_names_both_units_and_points_at_the_operator(text, message, o
 
 
 def _base() -> str:
-    text = (BAD / "rate_units.yaml").read_text().replace("rate: drift * sigma", "rate: drift")
-    return text.replace("file: ../good/atlantis_pv.csv", f"file: {BAD.parent / 'good' / 'atlantis_pv.csv'}")
+    return (BAD / "rate_units.yaml").read_text().replace("rate: drift * sigma", "rate: drift")
 
 
 def _load(tmp_path, text):
     path = tmp_path / "m.yaml"
     path.write_text(text)
+    (tmp_path / "atlantis_pv.csv").write_text((BAD / "atlantis_pv.csv").read_text())
     return lincov.load(path)
 
 

@@ -48,7 +48,7 @@ platforms:
     type: vehicle
     central_body: earth
     trajectory:
-      file: ../good/atlantis_pv.csv
+      file: atlantis_pv.csv
       columns: [t, x, y, z, vx, vy, vz]
     process_noise: {velocity: 1e-10 m^2/s^3}
     sensors:
