@@ -190,3 +190,22 @@ def test_a_bare_number_is_still_si_where_no_angle_is_expected():
     r = Report()
     assert Q.quantity(_node("51.6"), "s", r, "t") == 51.6
     assert not r.items
+
+
+def test_a_vector_of_bare_angles_is_refused():
+    r = Report()
+    assert Q.vector(_node('"[1e-5, 2e-5, 0]"'), "rad", r, "initial sigma of 'misalignment'") is None
+    (d,) = r.items
+    assert d.message == "initial sigma of 'misalignment': bare numbers where angles are expected (got '[1e-5, 2e-5, 0]')"
+    r = Report()
+    assert Q.vector(_node('"[1, 2, 0] deg"'), "rad", r) == pytest.approx(tuple(math.radians(x) for x in (1, 2, 0)))
+    assert Q.vector(_node('"[0, 0, 0]"'), "rad", r) == (0.0, 0.0, 0.0)
+    assert Q.vector(_node("[1 deg, 2 deg, 0]"), "rad", r) == pytest.approx((math.radians(1), math.radians(2), 0.0))
+    assert not r.items
+
+
+def test_an_invalid_constant_is_one_diagnostic(tmp_path):
+    # the constant is reported where it is written; its uses are not "unknown name" again
+    text = _base().replace("  k_gain: 2.0\n", "  k_gain: 2.0 m/ss\n").replace(
+        "    measurement: host.r[0] + bias + offset", "    measurement: host.r[0] + bias + offset * k_gain")
+    assert _diagnostics(tmp_path, text) == ["constant 'k_gain': cannot read '2.0 m/ss' as a quantity"]

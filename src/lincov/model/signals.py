@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from lincov import expr as ex
 from lincov.model.problem import Signal, T
 from lincov.spec.mission import BodyDef, Mission
 
@@ -134,8 +135,6 @@ def two_vector_dcm(primary_axis: str, primary, secondary_axis: str, secondary) -
 
 def attitude_frame(text: str) -> tuple[str, str | None]:
     """A frame reference as written (``ric(sat1)``, ``los``) -> (frame, argument)."""
-    from lincov import expr as ex
-
     node = ex.parse(text)
     if isinstance(node, ex.Name):
         return node.dotted, None

@@ -36,6 +36,8 @@ def build_constants(ctx: Context, defs: dict[str, Definition]) -> dict[str, Cons
             s = Q.quantity(node, None, ctx.report, f"constant '{name}'")
             if s is not None:
                 out[name] = Constant(name, s, units, d.key.span)
+        if name not in out:
+            ctx.bad_constants[name] = 3 if is_vector else 1  # reported: a stand-in, so uses do not cascade
     return out
 
 

@@ -53,6 +53,8 @@ class Context:
     checker: Checker
     catalog: dict = field(default_factory=dict)  # name -> includes.Definition
     constants: dict[str, Constant] = field(default_factory=dict)
+    #: constants reported invalid, by shape: stand-ins in scopes, free in units (no cascades)
+    bad_constants: dict[str, int] = field(default_factory=dict)
     bodies: dict[str, BodyDef] = field(default_factory=dict)
     platform_info: dict[str, PlatformInfo] = field(default_factory=dict)
     sensors: dict[str, SensorDef] = field(default_factory=dict)
@@ -83,6 +85,8 @@ class Context:
         values: dict[str, object] = {}
         for name, c in self.constants.items():
             values[name] = placeholder(name, 3 if isinstance(c.value, tuple) else 1)
+        for name, shape in self.bad_constants.items():
+            values.setdefault(name, placeholder(name, shape))
         for name in self.bodies:
             for q in BODY_VECTORS:
                 values[f"{name}.{q}"] = vector(f"{name}.{q}")

@@ -284,6 +284,10 @@ def vector(
                 report.error(node.span, f"{what}: expected {size} components {got_text(node)}", "write '[a, b, c] unit'")
                 return None
             unit = m.group("unit")
+            if not unit and expect is not None and expect.strip() in ANGLE_UNITS and any(p not in ("0", "0.0", "-0") for p in parts):
+                report.error(node.span, f"{what}: bare numbers where angles are expected {got_text(node)}",
+                             f"write the unit after the list: '{node.value.strip()} deg' or '... rad' (0 alone is allowed)")
+                return None
             try:
                 out = tuple(_to_si(f"{p} {unit}" if unit else p, expect) for p in parts)
             except UnitsError as exc:
