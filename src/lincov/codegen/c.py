@@ -1048,6 +1048,11 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add("")
 
     # ---- measurements
+    # a variance of the trajectory is checked over the run (a constant one was checked at load)
+    varying = {mm.index for mm in m.measurements if getattr(mm.variance, "free_symbols", None)}
+    if varying:
+        add("static void negative_variance(double t, const char *name, const char *source, double alpha2);")
+        add("")
     for mm in m.measurements:
         add(f"/* measurement {mm.index}: {c_comment(mm.name)} (sensor {c_comment(mm.sensor)}"
             f"{', target ' + c_comment(mm.target) if mm.target else ''}; schedule {mm.schedule}) */")
@@ -1072,6 +1077,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
         body.append(f"{INDENT}/* sensitivity b (non-zero entries) and variance alpha2 (thesis 3.1) */")
         tg = [f"b[{q}]" for q in range(nb)] + ["alpha2"]
         body.extend(em.cse_block(tg, [e for _, e in mm.sensitivity] + [mm.variance], INDENT, f"measurement {mm.name}"))
+        if mm.index in varying:
+            body.append(f"{INDENT}if (alpha2 < 0.0) negative_variance(t, {c_string(mm.name)}, {c_string(mm.variance_source)}, alpha2);")
         if nb:
             body.append(f"{INDENT}log_measurement(t, {mm.index}, 1, update(idx, b, {nb}, alpha2));")
         else:
@@ -1131,6 +1138,17 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}exit(3);")
     add("}")
     add("")
+    if varying:
+        add("/* a variance of the trajectory that comes out negative over the run (exit 3, as the numpy engine) */")
+        add("static void negative_variance(double t, const char *name, const char *source, double alpha2)")
+        add("{")
+        add(f"{INDENT}fprintf(stderr, \"measurement %s: variance %.6g is negative at t = %.9g s%s%s%s\\n\", name, alpha2, t,")
+        add(f"{INDENT}        source[0] ? \" (\" : \"\", source, source[0] ? \")\" : \"\");")
+        add(f"{INDENT}if (results_file) fclose(results_file);")
+        add(f"{INDENT}remove(tmp_path);")
+        add(f"{INDENT}exit(3);")
+        add("}")
+        add("")
     npair = len(m.kept_pairs)
     add(f"#define NPAIR {npair}")
     if npair:

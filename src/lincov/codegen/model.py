@@ -152,6 +152,7 @@ class MeasurementModel:
     sensitivity: tuple[tuple[int, sp.Expr], ...]  # (state index, expression), non-zeros only
     variance: sp.Expr
     constraints: tuple[ConstraintModel, ...]
+    variance_source: str = ""  # "FILE:LINE:COL: variance 'text'", said when the run finds it negative
 
 
 @dataclass(frozen=True)
@@ -393,7 +394,8 @@ def build(problem: Problem) -> CodeModel:
             sens.append((int(idx), rest(e)))
         cons = tuple(ConstraintModel(c.kind, c.label or c.kind, rest(c.expr)) for c in m.constraints)
         meas_models.append(
-            MeasurementModel(k, m.name, m.sensor, m.target, m.schedule, tuple(sens), rest(m.variance), cons)
+            MeasurementModel(k, m.name, m.sensor, m.target, m.schedule, tuple(sens), rest(m.variance), cons,
+                             getattr(m, "variance_source", ""))
         )
     schedules = tuple(
         ScheduleModel(
