@@ -1,4 +1,4 @@
-"""The generated C program checks a variance of the trajectory over the run, as the
+"""The generated C and Ada programs check a variance of the trajectory over the run, as the
 numpy engine does (issue 11 section 2): same measurement, same time, exit 3.
 
 Reference: the numpy engine's NegativeVariance on the same Problem (itself checked
@@ -13,9 +13,11 @@ import pytest
 import lincov
 from codegen_support import HERE, load_module, needs_cc
 from lincov.codegen import BackendError, generate
+from lincov.codegen.ada_program import gnat_available
 from lincov.engine.schedule import NegativeVariance
 
 MISSION = Path(__file__).resolve().parents[1] / "model" / "missions" / "orbiter_beacon.yaml"
+needs_gnat = pytest.mark.skipif(not gnat_available(), reason="GNAT (gnatmake) is not on PATH")
 VARIANCE = "sigma^2 * (norm(host.r) - 7.0e6) / 1e5"
 
 
@@ -33,10 +35,28 @@ def test_c_program_stops_on_a_negative_variance_like_the_engine(tmp_path):
         lincov.run(problem, backend="numpy")
     with pytest.raises(BackendError) as exc:
         lincov.run(problem, backend="c")
-    assert exc.value.exit_code == 3
-    message = exc.value.message
-    assert f"measurement sat1.radio->station: variance {ref.value.value:.6g} is negative at t = {ref.value.time:.9g} s" in message
-    assert f"({path}:{line}:15: variance '{VARIANCE}')" in message
+    _same_failure(exc.value, ref.value, path, line)
+
+
+def _same_failure(err, ref, path, line):
+    assert err.exit_code == 3
+    # the value is the program's own arithmetic: the same to about 9 digits, so compare the time
+    # exactly and the value to 1e-6
+    head = f"measurement sat1.radio->station: variance "
+    assert head in err.message
+    value = float(err.message.split(head, 1)[1].split(" ", 1)[0])
+    assert value == pytest.approx(ref.value, rel=1e-6)
+    assert f" is negative at t = {ref.time:.9g} s ({path}:{line}:15: variance '{VARIANCE}')" in err.message
+
+
+@needs_gnat
+def test_ada_program_stops_on_a_negative_variance_like_the_engine(tmp_path):
+    problem, path, line = _problem(tmp_path)
+    with pytest.raises(NegativeVariance) as ref:
+        lincov.run(problem, backend="numpy")
+    with pytest.raises(BackendError) as exc:
+        lincov.run(problem, backend="ada")
+    _same_failure(exc.value, ref.value, path, line)
 
 
 def test_a_constant_variance_has_no_run_time_check():

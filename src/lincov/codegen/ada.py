@@ -1184,6 +1184,13 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I2}--  sensitivity b (non-zero entries) and variance alpha2 (thesis 3.1)")
         tg = [f"B ({q + 1})" for q in range(nb)] + ["Alpha2"]
         L.extend(em.cse_block(tg, [e for _, e in mm.sensitivity] + [mm.variance], I2, f"measurement {mm.name}"))
+        if getattr(mm.variance, "free_symbols", None):
+            # a variance of the trajectory is checked over the run (a constant one was checked at load)
+            source = f" ({mm.variance_source})" if mm.variance_source else ""
+            add(f"{I2}if Alpha2 < 0.0 then")
+            add(f"{I3}Fail (3, {ada_string('measurement ' + mm.name + ': variance ')} & Image_G9 (Alpha2)")
+            add(f"{I3}      & \" is negative at t = \" & Image_G9 (T) & {ada_string(' s' + source)});")
+            add(f"{I2}end if;")
         if nb:
             add(f"{I2}Log_Measurement (T, {mm.index}, True, Update (Idx, B, Alpha2));")
         else:

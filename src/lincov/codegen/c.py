@@ -1142,7 +1142,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add("/* a variance of the trajectory that comes out negative over the run (exit 3, as the numpy engine) */")
         add("static void negative_variance(double t, const char *name, const char *source, double alpha2)")
         add("{")
-        add(f"{INDENT}fprintf(stderr, \"measurement %s: variance %.6g is negative at t = %.9g s%s%s%s\\n\", name, alpha2, t,")
+        add(f"{INDENT}fprintf(stderr, \"measurement %s: variance %.9g is negative at t = %.9g s%s%s%s\\n\", name, alpha2, t,")
         add(f"{INDENT}        source[0] ? \" (\" : \"\", source, source[0] ? \")\" : \"\");")
         add(f"{INDENT}if (results_file) fclose(results_file);")
         add(f"{INDENT}remove(tmp_path);")

@@ -32,7 +32,7 @@ class NegativeVariance(NumericalError):
 
     def __init__(self, time: float, block: str, name: str = "", value: float = 0.0, source: str = ""):
         where = f" ({source})" if source else ""
-        message = (f"measurement {name}: variance {value:.6g} is negative at t = {time:.9g} s{where}; "
+        message = (f"measurement {name}: variance {value:.9g} is negative at t = {time:.9g} s{where}; "
                    "a variance is alpha^2 of the measurement noise: write it so that it stays >= 0")
         super().__init__(time, block, message)
         self.name, self.value, self.source = name, value, source
