@@ -209,3 +209,12 @@ def test_an_invalid_constant_is_one_diagnostic(tmp_path):
     text = _base().replace("  k_gain: 2.0\n", "  k_gain: 2.0 m/ss\n").replace(
         "    measurement: host.r[0] + bias + offset", "    measurement: host.r[0] + bias + offset * k_gain")
     assert _diagnostics(tmp_path, text) == ["constant 'k_gain': cannot read '2.0 m/ss' as a quantity"]
+
+
+def test_odd_units_text():
+    # "1e-6" is a number pint reads as a dimensionless quantity; unreadable text is free, never a crash
+    assert D.show(D.si("1e-6")) == "dimensionless"
+    assert D.si("s^2/s") == D.si("s")
+    assert D.si("?!") is None
+    assert D.show(D.si("ppm")) == "dimensionless"
+    assert D.phrase(D.si("1")) == "dimensionless" and D.phrase(D.si("km")) == "in m"

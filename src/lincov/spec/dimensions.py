@@ -43,23 +43,30 @@ _ANGLE_ARG = ("sin", "cos", "tan", "exp", "log", "asin", "acos", "atan")
 
 
 @lru_cache(maxsize=1024)
-def si(units: str) -> pint.Unit:
-    """The units string ``units`` (``"km/h"``, ``"s^2/s"``, ``"1"``) in SI base units."""
+def si(units: str) -> Unit:
+    """The units string ``units`` (``"km/h"``, ``"s^2/s"``, ``"1"``) in SI base units;
+    ``None`` (free) for text pint reads only as a quantity or not at all."""
     text = (units or "1").strip().replace("^", "**") or "1"
-    return UREG.Quantity(1.0, UREG.parse_units(text)).to_base_units().units
+    try:
+        return UREG.Quantity(1.0, UREG.parse_units(text)).to_base_units().units
+    except Exception:  # pint raises many types on odd text  # noqa: BLE001
+        try:
+            return UREG.Quantity(text).to_base_units().units
+        except Exception:  # noqa: BLE001
+            return None
 
 
 def show(u: Unit) -> str:
-    """``m^2/s``, ``rad/s``, ``1`` (dimensionless)."""
+    """``m^2/s``, ``rad/s``, ``dimensionless``."""
     if u is None:
         return "any units"
     text = f"{u:~}".replace(" ** ", "^").replace("**", "^").replace(" / ", "/").replace(" * ", "*")
-    return text or "1"
+    return text or "dimensionless"
 
 
 def phrase(u: pint.Unit) -> str:
     """'in m^2' or 'dimensionless' (after 'must be')."""
-    return "dimensionless" if show(u) == "1" else f"in {show(u)}"
+    return "dimensionless" if show(u) == "dimensionless" else f"in {show(u)}"
 
 
 def same(a: pint.Unit, b: pint.Unit) -> bool:

@@ -397,9 +397,9 @@ def _signs(ctx: Context, terms: dict[str, ErrorTerm], variance: Expr | None, mea
                 break  # a name of the trajectory (or a matrix): not known at load
             bad = [x for x in numbers if (x <= 0 if rule == "be positive" else x < 0)]
             if bad:
-                shown = D.show(D.si(units)) if units else ""
+                shown = D.show(D.si(units)) if units and D.si(units) is not None else ""
                 where = f" with implementation '{impl.name}'" if impl is not None and used & set(params) else ""
-                ctx.report.error(e.span, f"{label} must {rule} (got {bad[0]:g}{' ' + shown if shown and shown != '1' else ''}{where})", hint)
+                ctx.report.error(e.span, f"{label} must {rule} (got {bad[0]:g}{' ' + shown if shown and shown != 'dimensionless' else ''}{where})", hint)
                 break
 
 
@@ -579,13 +579,13 @@ def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict,
             continue
         expect = None
         su = D.si(state_units[key.text])
-        if meas_units is not None:
+        if meas_units is not None and su is not None:
             expect = Expected(meas_units / su, f"{source} ({D.show(meas_units)}) per units of {key.text} ({D.show(su)})",
                               "a sensitivity is the derivative of the measurement with respect to the state")
         e, val, u = ctx.checker.check_units(value, scope, f"sensitivity to {key.text}", ("vector",) if allowed[key.text] == 3 else ("scalar",), env, expect)
         if e is not None and val is not None:
             out[key.text] = e
-            if meas_units is None and u is not None:
+            if meas_units is None and u is not None and su is not None:
                 meas_units = u * su
                 source = f"the measurement's units that the sensitivity to {key.text} implies"
     return out, meas_units
