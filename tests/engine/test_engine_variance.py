@@ -44,6 +44,9 @@ def test_a_negative_variance_over_the_run_names_measurement_time_and_line(tmp_pa
     assert err.name == "sat1.radio->station" and err.block == "sat1.radio"
     assert f"{path}:{line}:15: variance 'sigma^2 * (norm(host.r) - 7.0e6) / 1e5'" in str(err)
     assert err.value < 0
+    assert not err.causes  # the mistake is named: no guessed causes (integrator, step...)
+    # the results up to the last good output time come with it, marked incomplete (issue 11 section 1)
+    assert err.result is not None and not err.result.complete and err.result.time[-1] <= err.time
     # a measurement time (0.1 Hz) at which the orbiter is below 7000 km, and the value there
     assert err.time % 10.0 == pytest.approx(0.0, abs=1e-9) and 0 < err.time <= 600
     r = _kepler_radius(err.time)

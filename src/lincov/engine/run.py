@@ -18,7 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from lincov.engine.psd import NumericalError, PSDCheck, likely_causes
-from lincov.engine.schedule import covariance_boundaries
+from lincov.engine.schedule import NegativeVariance, covariance_boundaries
 from lincov.engine.stepping import Stepper
 from lincov.engine.updates import residual_sigma
 from lincov.results.frames import PairRecorder
@@ -87,8 +87,11 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
                     log_taken.append(ev.taken)
             keep(k + 1)
     except NumericalError as exc:
-        causes = likely_causes(problem, noiseless)
-        err = NumericalError(exc.time, exc.block, exc.message, causes)
+        if isinstance(exc, NegativeVariance):
+            err = exc  # a mistake of the mission, named with its line: no guessing at causes
+        else:
+            causes = likely_causes(problem, noiseless)
+            err = NumericalError(exc.time, exc.block, exc.message, causes)
         partial = Result.from_arrays(**_arrays(problem, st, out_k[:vrow], variance[:vrow], times[cov_k[:crow]],
                                                covs[:crow], log_t, log_m, log_rs, log_taken))
         pairs.values = pairs.values[:vrow]
