@@ -370,7 +370,7 @@ def _signs(ctx: Context, terms: dict[str, ErrorTerm], variance: Expr | None, mea
            impls: dict[str, Implementation], params: dict[str, Parameter]) -> None:
     """Signs known at load: tau > 0, sigma, noise and variance >= 0, evaluated
     with every implementation's parameters.  An expression of the trajectory
-    (``host.r``...) is not known here: the engine checks the variance over the run."""
+    (``host.r``...) is not known here: every backend checks the variance over the run."""
     checks: list[tuple[Expr, str, str, str, str]] = []  # expr, label, rule, units, hint
     for t in terms.values():
         if t.tau is not None:
