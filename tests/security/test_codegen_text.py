@@ -73,14 +73,25 @@ def _c_literal_bytes(lit: str) -> bytes:
     return bytes(out)
 
 
+_ADA_PIECE = re.compile(r'"((?:[^"]|"")*)"|Character\'Val \((\d+)\)')
+
+
 def _ada_literal_bytes(expr: str) -> bytes:
-    """The characters an Ada string expression of ada_string's form denotes."""
-    out = bytearray()
-    for part in expr.split(" & "):
-        if part.startswith("Character'Val ("):
-            out.append(int(part[len("Character'Val ("):-1]))
+    """The characters an Ada string expression of ada_string's form denotes
+    (string literals with "" for a quote, and Character'Val (N), joined by &)."""
+    out, pos = bytearray(), 0
+    while pos < len(expr):
+        m = _ADA_PIECE.match(expr, pos)
+        assert m is not None, expr[pos:]
+        if m.group(2) is not None:
+            out.append(int(m.group(2)))
         else:
-            out.extend(part[1:-1].replace('""', '"').encode("ascii"))
+            out.extend(m.group(1).replace('""', '"').encode("ascii"))
+        pos = m.end()
+        if expr.startswith(" & ", pos):
+            pos += 3
+        else:
+            assert pos == len(expr), expr[pos:]
     return bytes(out)
 
 
