@@ -40,6 +40,7 @@ class _Group(click.Group):
         "budget": ("lincov.analysis.cli_studies", "budget_command"),
         "montecarlo": ("lincov.analysis.cli_studies", "montecarlo_command"),
         "report": ("lincov.analysis.cli_studies", "report_command"),
+        "studio": ("lincov.studio.command", "studio_command"),
     }
 
     #: the first paragraph of each lazy command's help, so that `lincov --help`
@@ -49,6 +50,7 @@ class _Group(click.Group):
         "budget": "Error budget of MISSION: each error source's part of the variance (frozen gains).",
         "montecarlo": "Monte Carlo validation of MISSION's covariance: sample against predicted variance.",
         "report": "One self-contained HTML report of a mission (run here) or of a results file.",
+        "studio": "The studio: edit, check and run a mission in the browser (127.0.0.1 only).",
     }
 
     def list_commands(self, ctx: click.Context) -> list[str]:
