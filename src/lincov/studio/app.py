@@ -35,7 +35,7 @@ lincov: 1
 name: New mission
 
 bodies:
-  earth: {catalog: earth}
+  earth: {use: earth}          # the catalog body (lincov library)
 
 platforms: {}
 

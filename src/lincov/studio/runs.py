@@ -145,7 +145,7 @@ class Runs:
                 _text, tree, _value, _scope = build(y, r, source, frame)
                 names = component_names(tree, frame)
                 for i in range(v.shape[1]):
-                    label = f"{y} [{names[i] if i < len(names) else i}]"
+                    label = f"{names[i] if i < len(names) else i}: {y}"
                     curves.append({"label": label, "y": _finite(v[:, i])})
             else:
                 raise ValueError(f"'{y}' is a matrix; plot one of its entries")

@@ -102,21 +102,35 @@ def parse(text: str):
         return None, str(exc)[:300]
 
 
-def _converted(value: Any, container: Any = None) -> Any:
-    """JSON data from the page as round-trip YAML nodes; a new mapping or list
-    placed in a flow collection is written in flow style too."""
-    flow = bool(getattr(getattr(container, "fa", None), "flow_style", False) and container.fa.flow_style())
+def _is_flow(node: Any) -> bool:
+    fa = getattr(node, "fa", None)
+    return bool(fa is not None and fa.flow_style())
+
+
+def _small(value: Any, depth: int = 0) -> bool:
+    """Scalars, or short lists and mappings of them (two levels): written in flow style."""
+    if isinstance(value, dict):
+        return depth < 2 and len(value) <= 5 and all(_small(v, depth + 1) for v in value.values())
+    if isinstance(value, list):
+        return depth < 2 and all(_small(v, depth + 1) for v in value)
+    return True
+
+
+def _converted(value: Any, container: Any = None, like: Any = None, flow: bool | None = None) -> Any:
+    """JSON data from the page as round-trip YAML nodes. Flow style when the
+    value replaced was flow, when it goes into a flow collection, or when it is small."""
+    if flow is None:
+        flow = _is_flow(like) or _is_flow(container) or _small(value)
     if isinstance(value, dict):
         m = CommentedMap()
         for k, v in value.items():
-            m[str(k)] = _converted(v)
-        if flow or len(value) <= 4 and all(not isinstance(v, (dict, list)) or isinstance(v, list) and
-                                           all(not isinstance(x, (dict, list)) for x in v) for v in value.values()):
+            m[str(k)] = _converted(v, flow=flow or _small(v))
+        if flow:
             m.fa.set_flow_style()
         return m
     if isinstance(value, list):
-        s = CommentedSeq(_converted(v) for v in value)
-        if all(not isinstance(v, (dict, list)) for v in value):
+        s = CommentedSeq(_converted(v, flow=flow or _small(v)) for v in value)
+        if flow:
             s.fa.set_flow_style()
         return s
     return value
@@ -167,14 +181,14 @@ def apply_ops(text: str, ops: list[dict]) -> str:
             if key in node and not isinstance(value, (dict, list)):
                 node[key] = _keep_style(node[key], value)
             elif key in node:
-                node[key] = _converted(value, node)
+                node[key] = _converted(value, node, like=node[key])
             else:
                 tail = _take_tail(node)
                 node[key] = _converted(value, node)
                 if tail is not None:
                     _give_tail(node, key, tail)
         elif isinstance(node, list) and _index(last, node) is not None:
-            node[_index(last, node)] = _converted(value, node)
+            node[_index(last, node)] = _converted(value, node, like=node[_index(last, node)])
         else:
             raise EditError(f"{'/'.join(map(str, path))}: no such place in the mission")
     buf = io.StringIO()
@@ -327,7 +341,16 @@ class Workspace:
                     raise SpecError(problems)
                 from lincov.model.formulate import formulate
 
-                formulate(mission)
+                try:
+                    formulate(mission)
+                except SpecError:
+                    raise
+                except Exception as exc:  # `lincov check` would say "internal error"; here it is shown, not raised
+                    text = " ".join(str(exc).split())[:200]
+                    where = "no error states: add a platform" if not mission.platforms else f"{type(exc).__name__}: {text}"
+                    return [{"file": self.shown, "line": 1, "col": 1, "here": True, "hint": "",
+                             "message": f"the mission cannot be formulated ({where})",
+                             "text": f"{self.shown}:1:1: error: the mission cannot be formulated ({where})"}]
             except SpecError as exc:
                 return [self._diagnostic(d, str(tmp)) for d in exc.diagnostics]
             return []

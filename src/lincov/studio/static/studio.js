@@ -18,10 +18,11 @@ const el = (tag, attrs = {}, ...kids) => {
   for (const kid of kids) if (kid !== null && kid !== undefined) e.append(kid);
   return e;
 };
-const svg = (tag, attrs = {}, text) => {
+const svg = (tag, attrs = {}, text, title) => {
   const e = document.createElementNS("http://www.w3.org/2000/svg", tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
   if (text !== undefined) e.textContent = text;
+  if (title) { const t = document.createElementNS("http://www.w3.org/2000/svg", "title"); t.textContent = title; e.append(t); }
   return e;
 };
 
@@ -210,18 +211,27 @@ function field(path, sub, value) {
   const r = resolve(sub);
   const doc = r.description || (sub && sub.description) || "";
   const isMap = r.type === "object" && r.additionalProperties && typeof r.additionalProperties === "object" && !r.properties;
-  if (kind === "object" && value !== undefined && value !== null && typeof value === "object" && !Array.isArray(value)) {
+  const absent = value === undefined || value === null;
+  if (kind === "object" && (absent || typeof value === "object" && !Array.isArray(value))) {
     if (isMap) {
       const fs = el("fieldset", { "data-path": pathKey(path) }, el("legend", { text: name }));
-      for (const k of Object.keys(value)) {
+      for (const k of Object.keys(value || {})) {
         const vsub = r.additionalProperties;
-        if (kindOf(vsub) === "object") fs.append(nested(path.concat([k]), vsub, value[k], k));
-        else fs.append(field(path.concat([k]), vsub, value[k]));
+        const entry = kindOf(vsub) === "object" ? nested(path.concat([k]), vsub, value[k], k) : field(path.concat([k]), vsub, value[k]);
+        if (entry.tagName === "FIELDSET") entry.querySelector("legend").append(" ", el("button", { type: "button", class: "remove", title: `remove ${k}`,
+          text: "×", onclick: () => edit([{ op: "delete", path: path.concat([k]) }]).then(renderForm) }));
+        fs.append(entry);
       }
+      if (doc) fs.insertBefore(el("div", { class: "help", text: doc }), fs.children[1]);
       fs.append(el("button", { type: "button", text: `+ ${name} entry`, onclick: () => addEntry(path) }));
       return fs;
     }
     const objSub = r.anyOf ? r.anyOf.map(resolve).find((a) => a.type === "object") : sub;
+    if (absent) {  // not in the file: its fields, folded; filling one writes the mapping
+      const det = el("details", { "data-path": pathKey(path) }, el("summary", { text: `${name} (not set)` }));
+      det.append(nested(path, objSub, undefined, name));
+      return det;
+    }
     return nested(path, objSub, value, name);
   }
   if (kind === "list" && Array.isArray(value)) {
@@ -393,7 +403,7 @@ function addElement(key, kind) {
     rows.push(row("type", type));
   }
   dialog(`New ${kind}`, rows, () => {
-    const value = key === "bodies" ? { catalog: name.value } : key === "platforms" ? { type: type.value } : {};
+    const value = key === "bodies" ? { use: name.value } : key === "platforms" ? { type: type.value } : {};
     edit([{ op: "set", path: [key, name.value], value }]).then(() => select([key, name.value]));
   });
 }
@@ -587,7 +597,7 @@ function fmt(v) { const a = Math.abs(v); return a !== 0 && (a >= 1e5 || a < 1e-3
 
 function drawPlot() {
   const data = S.lastSeries; const g = $("plot"); g.replaceChildren();
-  const W = 800, H = 360, L = 70, R = 190, T = 14, B = 36;
+  const W = 800, H = 360, L = 70, R = 230, T = 14, B = 36;
   const log = $("plot-log").checked;
   let [x0, x1] = S.zoom || [Math.min(...data.x.filter((v) => v !== null)), Math.max(...data.x.filter((v) => v !== null))];
   const vis = (i) => data.x[i] !== null && data.x[i] >= x0 && data.x[i] <= x1;
@@ -614,7 +624,8 @@ function drawPlot() {
     });
     g.append(svg("path", { class: "curve", d, fill: "none", stroke: COLORS[k % COLORS.length], "stroke-width": 1.5 }));
     g.append(svg("line", { x1: W - R + 10, x2: W - R + 28, y1: T + 10 + 16 * k, y2: T + 10 + 16 * k, stroke: COLORS[k % COLORS.length], "stroke-width": 2 }));
-    g.append(svg("text", { x: W - R + 32, y: T + 14 + 16 * k }, c.label.length > 30 ? c.label.slice(0, 29) + "…" : c.label));
+    const short = c.label.length > 34 ? c.label.slice(0, 33) + "…" : c.label;
+    g.append(svg("text", { x: W - R + 32, y: T + 14 + 16 * k }, short, c.label));
   });
   // zoom: drag across the plot
   let start = null; const band = svg("rect", { y: T, height: H - T - B, fill: "rgba(47,111,222,.15)", width: 0 });
