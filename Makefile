@@ -17,7 +17,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $@
 
 $(TSTAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,bench,studies,studio]'
+	$(BIN)/python -m pip install --quiet -e '.[test,bench,studies]'
 	touch $@ $(STAMP)
 
 $(VSTAMP): $(BIN)/python pyproject.toml
