@@ -42,7 +42,12 @@ function setState(st, opts = {}) {
   if (st.version !== undefined) S.version = st.version;
   $("file").textContent = st.path;
   $("new-mission").hidden = st.exists;
-  if (!opts.keepYaml && document.activeElement !== $("yaml")) { $("yaml").value = st.text; S.yamlDirty = false; }
+  const ta = $("yaml");
+  if (!opts.keepYaml && !S.yamlDirty && ta.value !== st.text) {
+    const [a, b, top] = [ta.selectionStart, ta.selectionEnd, ta.scrollTop];
+    ta.value = st.text;
+    if (document.activeElement === ta) { ta.setSelectionRange(a, b); ta.scrollTop = top; }
+  }
   renderTree();
   if (opts.keepForm) placeDiagnostics(); else renderForm();
   renderDiagnostics();
@@ -157,6 +162,17 @@ function schemaAt(path) {
 }
 
 function renderForm() {
+  // re-rendered on every outside change: the field being typed in keeps its focus and caret
+  const active = document.activeElement;
+  const keep = active && active.closest && active.closest("#form") && active.name ? [active.name, active.selectionStart, active.selectionEnd] : null;
+  buildForm();
+  if (keep) {
+    const again = $("form").querySelector(`[name="${CSS.escape(keep[0])}"]`);
+    if (again) { again.focus(); if (keep[1] !== undefined && again.setSelectionRange) try { again.setSelectionRange(keep[1], keep[2]); } catch (e) { /* a select */ } }
+  }
+}
+
+function buildForm() {
   const form = $("form"); form.replaceChildren();
   const path = S.selected;
   const tree = S.state.tree;
@@ -191,8 +207,9 @@ function objectFields(path, node, value) {
     const sub = props[k] || node.additionalProperties || {};
     box.append(field(path.concat([k]), sub, value ? value[k] : undefined));
   }
-  if (node.additionalProperties && typeof node.additionalProperties === "object" && !names.length) {
-    box.append(el("button", { type: "button", text: "+ entry", onclick: () => addEntry(path) }));
+  if (node.additionalProperties && typeof node.additionalProperties === "object") {
+    const what = node.additionalProperties.description || "entry";
+    box.append(el("button", { type: "button", class: "add-entry", "data-path": pathKey(path) + "/+", text: `+ ${what}`, onclick: () => addEntry(path, what) }));
   }
   return box;
 }
@@ -259,7 +276,9 @@ function field(path, sub, value) {
       placeholder: value === undefined ? placeholder(r, doc) : "" });
     if (value === undefined) input.classList.add("unset");
     input.dataset.kind = kind; input.dataset.was = typeof value;
-    input.addEventListener("input", () => fieldChanged(path, input.value, kind === "flow" || typeof value === "object" ? "flow" : (r.type === "integer" || r.type === "number") ? "number" : "text"));
+    const listy = r.type === "array" && !(resolve(r.items || {}).type === "array");
+    if (listy) input.placeholder = "a, b, c";
+    input.addEventListener("input", () => fieldChanged(path, input.value, listy ? "list" : kind === "flow" || typeof value === "object" ? "flow" : (r.type === "integer" || r.type === "number") ? "number" : "text"));
   }
   row.append(input);
   if (doc) row.append(el("div", { class: "doc", text: doc }));
@@ -278,24 +297,35 @@ function flow(v) {
   return String(v);
 }
 
-let typing = null;
+const typing = new Map();  // a pause in typing per field: leaving one field for another never drops an edit
 function fieldChanged(path, raw, how) {
-  clearTimeout(typing);
-  typing = setTimeout(() => {
+  const key = pathKey(path);
+  clearTimeout(typing.get(key));
+  typing.set(key, setTimeout(() => {
+    typing.delete(key);
     let op;
     if (raw.trim() === "") op = { op: "delete", path };
     else if (how === "bool") op = { op: "set", path, value: raw === "true" };
     else if (how === "number" && /^-?\d+(\.\d*)?([eE][-+]?\d+)?$/.test(raw.trim())) op = { op: "set", path, value: Number(raw) };
+    else if (how === "list") op = { op: "set", path, yaml: /^\s*[\[{]/.test(raw) ? raw : `[${raw}]` };
     else if (how === "flow" || how === "number") op = { op: "set", path, yaml: raw };
     else op = { op: "set", path, value: raw };
     edit([op], { keepForm: true });
-  }, 300);
+  }, 300));
 }
 
-async function edit(ops, opts = {}) {
-  S.pending++; status("saving…");
+let chain = Promise.resolve();
+function edit(ops, opts = {}) {
+  // one edit at a time, each based on the version the previous one wrote
+  S.pending++;
+  const p = chain.then(() => doEdit(ops, opts)).finally(() => { S.pending--; });
+  chain = p.catch(() => {});
+  return p;
+}
+
+async function doEdit(ops, opts) {
+  status("saving…");
   const r = await api("POST", "/api/edit", { ops, base: S.version });
-  S.pending--;
   if (r.status === 400) { status(r.body.error); return r; }
   if (r.status === 409) status("the file changed elsewhere; reloaded it");
   else status(`saved ${new Date().toLocaleTimeString()}`);
@@ -360,14 +390,17 @@ let yamlTimer = null;
 $("yaml").addEventListener("input", () => {
   S.yamlDirty = true;
   clearTimeout(yamlTimer);
-  yamlTimer = setTimeout(async () => {
-    const text = $("yaml").value;
-    status("saving…");
-    const r = await api("POST", "/api/text", { text, base: S.version });
-    if (r.status === 409) { status("the file changed elsewhere; reloaded it"); setState(r.body); return; }
-    status(`saved ${new Date().toLocaleTimeString()}`);
-    S.yamlDirty = false;
-    setState(r.body, { keepYaml: true });
+  yamlTimer = setTimeout(() => {
+    S.pending++;
+    chain = chain.then(async () => {
+      const text = $("yaml").value;
+      status("saving…");
+      const r = await api("POST", "/api/text", { text, base: S.version });
+      if (r.status === 409) { status("the file changed elsewhere; reloaded it"); S.yamlDirty = false; setState(r.body); return; }
+      status(`saved ${new Date().toLocaleTimeString()}`);
+      if ($("yaml").value === text) S.yamlDirty = false;
+      setState(r.body, { keepYaml: true });
+    }).catch(() => {}).finally(() => { S.pending--; });
   }, 450);
 });
 
@@ -415,14 +448,38 @@ function manifestations() {
   return out;
 }
 
+function sensorInfo(name) {
+  const all = S.palette ? S.palette.library.concat(S.palette.mission) : [];
+  const own = ((S.state.tree || {}).sensors || {})[name];
+  if (own) return { associated_bodies: Object.keys(own.associated_bodies || {}) };
+  return all.find((s) => s.name === name) || { associated_bodies: [] };
+}
+
 function addMeasurement() {
+  // a measurement: a manifestation, its frequency, and the actual bodies of its sensor's associated bodies
+  const tree = S.state.tree || {};
   const sensor = el("select", { id: "new-sensor" });
   for (const m of manifestations()) sensor.append(el("option", { value: m, text: m }));
   const freq = el("input", { type: "text", id: "new-frequency", value: "1 Hz" });
-  dialog("New measurement", [row("sensor", sensor), row("frequency", freq)], () => {
-    const n = ((S.state.tree || {}).measurements || []).length;
-    edit([{ op: "append", path: ["measurements"], value: { sensor: sensor.value, frequency: freq.value } }])
-      .then(() => select(["measurements", String(n)]));
+  const assoc = el("div", { id: "new-assoc" });
+  const fill = () => {
+    assoc.replaceChildren();
+    const [p, s] = sensor.value.split(".");
+    const m = (((tree.platforms || {})[p] || {}).sensors || {})[s] || {};
+    const same = Object.entries(tree.platforms || {}).filter(([q, v]) => q !== p && Object.values((v && v.sensors) || {}).some((x) => x && x.sensor === m.sensor)).map(([q]) => q);
+    for (const a of sensorInfo(m.sensor).associated_bodies)
+      assoc.append(row(a, el("input", { type: "text", "data-assoc": a, value: same.join(", "), placeholder: "platform or body names, a, b" })));
+  };
+  sensor.addEventListener("change", fill); fill();
+  dialog("New measurement", [row("sensor", sensor), row("frequency", freq), assoc], () => {
+    const n = (tree.measurements || []).length;
+    const value = { sensor: sensor.value };
+    for (const i of assoc.querySelectorAll("input")) {
+      const names = i.value.split(",").map((x) => x.trim()).filter(Boolean);
+      if (names.length) value[i.dataset.assoc] = names.length === 1 ? names[0] : names;
+    }
+    value.frequency = freq.value;
+    edit([{ op: "append", path: ["measurements"], value }]).then(() => select(["measurements", String(n)]));
   });
 }
 
@@ -437,11 +494,11 @@ function addOutput() {
   });
 }
 
-function addEntry(path) {
+function addEntry(path, what) {
   const name = el("input", { type: "text", id: "new-entry" });
-  const value = el("input", { type: "text", id: "new-entry-value" });
-  dialog(`New entry of ${path.join(".")}`, [row("name", name), row("value", value)], () => {
-    edit([{ op: "set", path: path.concat([name.value]), yaml: value.value || "{}" }]);
+  const value = el("input", { type: "text", id: "new-entry-value", placeholder: "e.g. 100 m, or a, b for a list" });
+  dialog(`New ${what || "entry"} in ${path.join(".")}`, [row("name", name), row("value", value)], () => {
+    edit([{ op: "set", path: path.concat([name.value]), yaml: value.value || "{}" }]).then(renderForm);
   });
 }
 
@@ -758,7 +815,7 @@ function watch() {
   const es = new EventSource("/api/events");
   es.addEventListener("file", (e) => {
     const v = JSON.parse(e.data).version;
-    if (v !== S.version && !S.pending && !S.yamlDirty && document.activeElement.tagName !== "INPUT") {
+    if (v !== S.version && !S.pending && !S.yamlDirty) {
       status("the file changed on disk; reloaded it"); loadState();
     }
   });
