@@ -287,3 +287,39 @@ def test_studio_command_is_listed_and_refuses_a_busy_port(shuttle):
         s.listen()
         res = CliRunner().invoke(cli, ["studio", str(shuttle), "--port", str(s.getsockname()[1]), "--no-browser"])
     assert res.exit_code == 1 and "cannot listen on 127.0.0.1" in res.output
+
+
+SMALL = """\
+lincov: 1
+name: Orbiter and beacon
+include: [lib:sensors/two_way_range]
+bodies:
+  earth: {use: earth}
+platforms:
+  sat: {type: orbiter, central_body: earth, elements: {a: 6778 km, e: 0.001, i: 51.6 deg, raan: 10 deg, argp: 0 deg, nu: 5 deg},
+        sensors: {radio: {sensor: two_way_range, implementation: litton_cc121}}}
+  site: {type: beacon, body: earth, latitude: 20 deg, longitude: 10 deg, sensors: {radio: {sensor: two_way_range, model: []}}}
+measurements:
+  - {sensor: sat.radio, other: site, frequency: 1 Hz}
+simulation: {end: 10 min, step: 1 s}
+initial_covariance: {sat.r: 100 m, sat.v: 0.1 m/s, site.r: 10 m}
+"""
+
+
+def test_error_budget_of_a_run(tmp_path, client_for):
+    from lincov.analysis.budget import budget, default_paths, share_table
+
+    mission = tmp_path / "mission.yaml"
+    mission.write_text(SMALL)
+    c = client_for(mission)
+    run = c.post("/api/runs", json={"backend": "numpy"}).json()
+    assert sse(c, f"/api/runs/{run['id']}/events")[-1][1]["state"] == "done"
+    assert c.get(f"/api/runs/{run['id']}/budget").status_code == 404  # not asked for yet
+    job = c.post(f"/api/runs/{run['id']}/budget", json={}).json()
+    assert job["state"] in ("running", "done")
+    while job["state"] == "running":
+        job = c.get(f"/api/runs/{run['id']}/budget").json()
+    assert job["state"] == "done", job["message"]
+    b = budget(lincov.formulate(lincov.load(mission)))
+    assert [job["header"], job["rows"]] == [list(x) for x in share_table(b, default_paths(b), top=12)]
+    assert job["rows"][-1][0] == "total 1-sigma (RSS)"

@@ -247,6 +247,9 @@ def test_build_a_mission_from_an_empty_workspace(tmp_path, serve, browser):
     page.click("#plot-go")
     page.wait_for_function("document.querySelectorAll('#plot path.curve').length === 3")
     assert "sat.two_way_range → site" in page.locator("#timeline text").all_text_contents()
+    page.click("#budget-go")
+    page.wait_for_selector("#budget th:has-text('total 1-sigma (RSS)')", timeout=120_000)
+    assert page.locator("#budget tr").first.locator("th").all_inner_texts()[:2] == ["source", "sat.r (% of variance)"]
     assert not errors
     m = lincov.load(mission)
     assert set(m.platforms) == {"sat", "site"} and m.measurements[0].frequency == 1.0

@@ -257,6 +257,15 @@ def create_app(mission, allow_roots=()):
         needs_result(run)
         return JSONResponse(runs.covariance(run, float(request.query_params["at"]), request.query_params.get("rows")))
 
+    async def budget(request: Request):
+        run = the_run(request)
+        needs_result(run)
+        if request.method == "POST":
+            return JSONResponse(runs.start_budget(run).summary())
+        if run.budget is None:
+            raise KeyError("no error budget was asked for this run")
+        return JSONResponse(run.budget.summary())
+
     async def download(request: Request):
         run = the_run(request)
         needs_result(run)
@@ -292,6 +301,7 @@ def create_app(mission, allow_roots=()):
         Route("/api/runs/{id}/timeline", timeline),
         Route("/api/runs/{id}/scene", scene),
         Route("/api/runs/{id}/covariance", covariance),
+        Route("/api/runs/{id}/budget", budget, methods=["GET", "POST"]),
         Route("/api/runs/{id}/download/{kind}", download),
         Mount("/static", StaticFiles(directory=STATIC), name="static"),
     ]

@@ -41,6 +41,7 @@ class Run:
     started: float = field(default_factory=time.time)
     cancel: threading.Event = field(default_factory=threading.Event)
     files: dict = field(default_factory=dict)
+    budget: "BudgetJob | None" = None
 
     def summary(self) -> dict:
         out = {"id": self.id, "backend": self.backend, "state": self.state, "fraction": self.fraction,
@@ -68,6 +69,21 @@ class Run:
                             "y": [getattr(y, "text", str(y)) for y in ys],
                             "x_label": getattr(o, "x_label", "") or "", "y_label": getattr(o, "y_label", "") or ""})
         return out
+
+
+@dataclass
+class BudgetJob:
+    """The error budget of a run's Problem (analysis.budget), computed on request."""
+
+    state: str = "running"  # running, done, failed
+    fraction: float = 0.0
+    message: str = ""
+    header: list = field(default_factory=list)
+    rows: list = field(default_factory=list)
+
+    def summary(self) -> dict:
+        return {"state": self.state, "fraction": self.fraction, "message": self.message,
+                "header": self.header, "rows": self.rows}
 
 
 class Runs:
@@ -124,6 +140,28 @@ class Runs:
             result = getattr(exc, "result", None)
             if result is not None:
                 run.result = result
+
+    def start_budget(self, run: Run) -> BudgetJob:
+        with self._lock:
+            if run.budget is None or run.budget.state == "failed":
+                run.budget = BudgetJob()
+                threading.Thread(target=self._budget, args=(run, run.budget), daemon=True,
+                                 name=f"lincov-budget-{run.id}").start()
+            return run.budget
+
+    def _budget(self, run: Run, job: BudgetJob) -> None:
+        from lincov.analysis.budget import budget, default_paths, share_table
+
+        def progress(f: float) -> None:
+            job.fraction = max(job.fraction, min(1.0, float(f)))
+
+        try:
+            b = budget(run.problem, progress=progress)
+            job.header, job.rows = share_table(b, default_paths(b), top=12)
+            job.fraction, job.state = 1.0, "done"
+        except Exception as exc:  # shown in the page, never a crash of the server
+            job.state = "failed"
+            job.message = f"{type(exc).__name__}: {' '.join(str(exc).split())[:400]}"
 
     # ------------------------------------------------------------ results
     def series(self, run: Run, ys: list[str], x: str = "t", frame: str | None = None) -> dict:

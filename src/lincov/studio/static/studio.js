@@ -612,6 +612,7 @@ function setProgress(f, state) {
 
 async function showResults(run) {
   S.result = run; S.zoom = null;
+  $("budget").replaceChildren(); $("budget-bar").style.width = "0"; $("budget-go").disabled = false;
   $("no-results").hidden = true; $("results").hidden = false;
   const presets = $("plot-presets"); presets.replaceChildren();
   for (const o of run.outputs) presets.append(el("button", { type: "button", text: o.title || o.y.join(", "), onclick: () => {
@@ -738,6 +739,23 @@ async function covariance() {
 }
 $("cov-at").addEventListener("change", covariance);
 $("cov-rows").addEventListener("change", covariance);
+
+async function budget(start) {
+  const url = `/api/runs/${S.result.id}/budget`;
+  const r = start ? await api("POST", url, {}) : await api("GET", url);
+  const d = r.body;
+  $("budget-bar").style.width = Math.round(100 * (d.fraction || 0)) + "%";
+  $("budget-state").textContent = d.state === "done" ? "final variance shares (%), largest sources first" : d.state === "failed" ? d.message : `computing… ${Math.round(100 * d.fraction)}%`;
+  if (d.state === "running") { setTimeout(() => budget(false), 400); return; }
+  $("budget-go").disabled = false;
+  const box = $("budget"); box.replaceChildren();
+  if (d.state !== "done") return;
+  const t = el("table", { class: "cov budget" });
+  t.append(el("tr", {}, ...d.header.map((h) => el("th", { text: h }))));
+  for (const row of d.rows) t.append(el("tr", {}, ...row.map((c, i) => i ? el("td", { text: c }) : el("th", { text: c }))));
+  box.append(t);
+}
+$("budget-go").addEventListener("click", () => { $("budget-go").disabled = true; budget(true); });
 
 // --------------------------------------------------------------- workspace
 function icon(kind, x, y, name) {
