@@ -229,6 +229,11 @@ def test_run_streams_progress_and_serves_the_results(shuttle, client_for, tmp_pa
     assert cov["states"] == ["atlantis.r[0]", "atlantis.r[1]", "atlantis.r[2]"]
     idx = reference.indices("atlantis.r")
     assert np.allclose(cov["sigma"], np.sqrt(np.diag(reference.covariance(at=240.0))[idx]))
+    ric = c.get(f"/api/runs/{rid}/covariance", params={"at": 240.0, "rows": "atlantis.r", "frame": "ric(atlantis)"}).json()
+    block = reference.covariance_block("atlantis.r", "atlantis.r", 240.0, "ric(atlantis)", "ric(atlantis)")
+    assert np.allclose(ric["sigma"], np.sqrt(np.diag(block))) and ric["states"][0] == "atlantis.r[0] in ric(atlantis)"
+    bad = c.get(f"/api/runs/{rid}/covariance", params={"at": 240.0, "rows": "atlantis.r", "frame": "ric(nobody)"})
+    assert bad.status_code in (400, 404) and bad.json()["error"]
 
     sc = c.get(f"/api/runs/{rid}/scene", params={"t": 100}).json()
     assert sc["kinds"]["atlantis"] == "vehicle" and sc["kinds"]["earth"] == "body"

@@ -255,7 +255,9 @@ def create_app(mission, allow_roots=()):
     async def covariance(request: Request):
         run = the_run(request)
         needs_result(run)
-        return JSONResponse(runs.covariance(run, float(request.query_params["at"]), request.query_params.get("rows")))
+        q = request.query_params
+        return JSONResponse(await asyncio.to_thread(runs.covariance, run, float(q["at"]), q.get("rows") or None,
+                                                    q.get("frame") or None))
 
     async def budget(request: Request):
         run = the_run(request)

@@ -231,8 +231,15 @@ class Runs:
         return {"t": at, "link_time": tlink, "paths": paths, "links": links, "kinds": kinds,
                 "bodies": {b.name: {"radius": b.radius} for b in getattr(run.mission, "bodies", {}).values()}}
 
-    def covariance(self, run: Run, at: float, rows: str | None = None) -> dict:
+    def covariance(self, run: Run, at: float, rows: str | None = None, frame: str | None = None) -> dict:
         r = run.result
+        if rows and frame:  # a block in a frame (ric(atlantis), enu(beacon_1), a mission frame)
+            C = np.asarray(r.covariance_block(rows, rows, at, frame, frame), dtype=float)
+            states = [f"{rows}[{i}] in {frame}" for i in range(C.shape[0])]
+            sd = np.sqrt(np.clip(np.diag(C), 0, None))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                corr = C / np.outer(sd, sd)
+            return {"at": at, "states": states, "sigma": _finite(sd), "correlation": _finite(corr)}
         C = np.asarray(r.covariance(at=at), dtype=float)
         states = list(r.states)
         if rows:

@@ -719,7 +719,9 @@ async function timeline() {
 async function covariance() {
   const at = $("cov-at").value; if (at === "") return;
   const rows = $("cov-rows").value.trim();
-  const r = await api("GET", `/api/runs/${S.result.id}/covariance?at=${encodeURIComponent(at)}` + (rows ? `&rows=${encodeURIComponent(rows)}` : ""));
+  const frame = $("cov-frame").value.trim();
+  const r = await api("GET", `/api/runs/${S.result.id}/covariance?at=${encodeURIComponent(at)}` + (rows ? `&rows=${encodeURIComponent(rows)}` : "")
+    + (frame ? `&frame=${encodeURIComponent(frame)}` : ""));
   const box = $("covariance"); box.replaceChildren();
   if (r.status !== 200) { box.append(el("p", { class: "diag", text: r.body.error })); return; }
   const d = r.body, n = d.states.length;
@@ -739,6 +741,7 @@ async function covariance() {
 }
 $("cov-at").addEventListener("change", covariance);
 $("cov-rows").addEventListener("change", covariance);
+$("cov-frame").addEventListener("change", covariance);
 
 async function budget(start) {
   const url = `/api/runs/${S.result.id}/budget`;
