@@ -328,3 +328,14 @@ def test_error_budget_of_a_run(tmp_path, client_for):
     b = budget(lincov.formulate(lincov.load(mission)))
     assert [job["header"], job["rows"]] == [list(x) for x in share_table(b, default_paths(b), top=12)]
     assert job["rows"][-1][0] == "total 1-sigma (RSS)"
+
+
+def test_defaults_from_the_catalog_and_the_implementation(tmp_path, client_for):
+    mission = tmp_path / "mission.yaml"
+    mission.write_text(SMALL)
+    d = client_for(mission).get("/api/state").json()["defaults"]
+    earth = lincov.load(mission).bodies["earth"]
+    assert d["bodies/earth/mu"] == f"default: {earth.mu:.6g} m^3/s^2" and d["bodies/earth/gravity"] == f"default: {earth.gravity}"
+    assert d["platforms/site/sensors/radio/implementation"] == "default: litton_cc121"  # the sensor's default
+    assert d["platforms/sat/sensors/radio/model"] == "default: clock_bias, clock_drift, delay_bias"
+    assert d["platforms/site/sensors/radio/model"] == "default: (none)"

@@ -327,6 +327,10 @@ class Workspace:
     # ------------------------------------------------------------- checking
     def check(self, text: str) -> list[dict]:
         """The diagnostics ``lincov check`` gives for ``text`` as the mission file."""
+        return self._check(text)[0]
+
+    def _check(self, text: str):
+        """(diagnostics, the loaded Mission or None)."""
         from lincov.spec.load import load
 
         tmp = self.root / f".{self.path.stem}.studio-check-{uuid.uuid4().hex[:8]}.yaml"
@@ -350,10 +354,10 @@ class Workspace:
                     where = "no error states: add a platform" if not mission.platforms else f"{type(exc).__name__}: {text}"
                     return [{"file": self.shown, "line": 1, "col": 1, "here": True, "hint": "",
                              "message": f"the mission cannot be formulated ({where})",
-                             "text": f"{self.shown}:1:1: error: the mission cannot be formulated ({where})"}]
+                             "text": f"{self.shown}:1:1: error: the mission cannot be formulated ({where})"}], None
             except SpecError as exc:
-                return [self._diagnostic(d, str(tmp)) for d in exc.diagnostics]
-            return []
+                return [self._diagnostic(d, str(tmp)) for d in exc.diagnostics], None
+            return [], mission
         finally:
             try:
                 tmp.unlink()
@@ -379,7 +383,30 @@ class Workspace:
             out.update(tree=None, locations={}, syntax_error=err)
         else:
             out.update(tree=plain(tree) if tree is not None else {}, locations=locations(tree) if tree is not None else {})
-        out["diagnostics"] = self.check(text) if text.strip() else [
+        diagnostics, mission = self._check(text) if text.strip() else (None, None)
+        out["defaults"] = defaults(mission) if mission is not None else {}
+        out["diagnostics"] = diagnostics if diagnostics is not None else [
             {"file": self.shown, "line": 1, "col": 1, "message": "the mission is empty", "hint": "", "here": True,
              "text": f"{self.shown}:1:1: error: the mission is empty"}]
         return out
+
+
+def defaults(mission) -> dict:
+    """``{"bodies/earth/mu": "3.986e+14 m^3/s^2", ...}``: what the loader took for
+    the values a mission leaves out (the catalog's bodies, a manifestation's
+    implementation and terms), shown in the forms as the fields' placeholders."""
+    out = {}
+    for name, b in mission.bodies.items():
+        out[f"bodies/{name}/mu"] = f"{b.mu:.6g} m^3/s^2"
+        out[f"bodies/{name}/radius"] = f"{b.radius / 1000:.6g} km"
+        out[f"bodies/{name}/atmosphere_height"] = f"{b.atmosphere_height / 1000:.6g} km"
+        out[f"bodies/{name}/rotation"] = "[" + ", ".join(f"{x:.6g}" for x in b.rotation) + "] rad/s"
+        out[f"bodies/{name}/j2"] = f"{b.j2:.6g}"
+        out[f"bodies/{name}/gravity"] = b.gravity
+    for pname, p in mission.platforms.items():
+        for mname, m in p.sensors.items():
+            base = f"platforms/{pname}/sensors/{mname}"
+            out[f"{base}/implementation"] = m.implementation or ""
+            out[f"{base}/model"] = ", ".join(m.model) or "(none)"
+            out[f"{base}/consider"] = ", ".join(m.consider) or "(none)"
+    return {k: f"default: {v}" for k, v in out.items()}

@@ -39,6 +39,7 @@ function status(text) { $("status").textContent = text; }
 // ------------------------------------------------------------------ state
 function setState(st, opts = {}) {
   S.state = st;
+  if (Object.keys(st.defaults || {}).length || !(st.diagnostics || []).length) S.defaults = st.defaults || {};  // the last good ones while the text has problems
   if (st.version !== undefined) S.version = st.version;
   $("file").textContent = st.path;
   $("new-mission").hidden = st.exists;
@@ -261,7 +262,8 @@ function field(path, sub, value) {
   row.append(el("label", { for: id, text: name }));
   let input;
   if (kind === "enum") {
-    input = el("select", { id, name: pathKey(path) }, el("option", { value: "", text: value === undefined ? "(not set)" : "(remove)" }));
+    const dflt = (S.defaults || {})[pathKey(path)];
+    input = el("select", { id, name: pathKey(path) }, el("option", { value: "", text: value === undefined ? (dflt ? `(${dflt})` : "(not set)") : "(remove)" }));
     for (const c of r.enum) input.append(el("option", { value: c, text: c }));
     input.value = value === undefined || value === null ? "" : String(value);
     input.addEventListener("change", () => fieldChanged(path, input.value, "enum"));
@@ -273,7 +275,7 @@ function field(path, sub, value) {
   } else {
     const text = value === undefined || value === null ? "" : typeof value === "object" ? flow(value) : String(value);
     input = el("input", { id, type: "text", name: pathKey(path), value: text, spellcheck: "false",
-      placeholder: value === undefined ? placeholder(r, doc) : "" });
+      placeholder: value === undefined ? ((S.defaults || {})[pathKey(path)] || placeholder(r, doc)) : "" });
     if (value === undefined) input.classList.add("unset");
     input.dataset.kind = kind; input.dataset.was = typeof value;
     const listy = r.type === "array" && !(resolve(r.items || {}).type === "array");
