@@ -189,6 +189,8 @@ def test_build_a_mission_from_an_empty_workspace(tmp_path, serve, browser):
     page, errors = open_page(browser, server.url)
     page.click("#templates button[data-template='empty']")
     page.wait_for_selector("#diagnostics li:has-text('add a platform')")
+    page.click("#tree li[data-path='bodies/earth']")  # the catalog's values, as the placeholders of the body's form
+    assert page.get_attribute("input[name='bodies/earth/mu']", "placeholder").startswith("default: 3.986")
 
     def new_platform(name, kind):
         page.click("#tree button[data-add='platforms']")

@@ -335,6 +335,7 @@ class Workspace:
 
         tmp = self.root / f".{self.path.stem}.studio-check-{uuid.uuid4().hex[:8]}.yaml"
         tmp.write_text(text, encoding="utf-8")
+        mission = None  # once loaded, its defaults are known even if the later checks fail
         try:
             try:
                 mission = load(tmp, allow_roots=self.allow_roots)
@@ -354,9 +355,9 @@ class Workspace:
                     where = "no error states: add a platform" if not mission.platforms else f"{type(exc).__name__}: {text}"
                     return [{"file": self.shown, "line": 1, "col": 1, "here": True, "hint": "",
                              "message": f"the mission cannot be formulated ({where})",
-                             "text": f"{self.shown}:1:1: error: the mission cannot be formulated ({where})"}], None
+                             "text": f"{self.shown}:1:1: error: the mission cannot be formulated ({where})"}], mission
             except SpecError as exc:
-                return [self._diagnostic(d, str(tmp)) for d in exc.diagnostics], None
+                return [self._diagnostic(d, str(tmp)) for d in exc.diagnostics], mission
             return [], mission
         finally:
             try:
