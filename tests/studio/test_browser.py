@@ -178,6 +178,13 @@ def test_a_second_tab_and_a_text_editor_see_the_changes(shuttle, serve, browser)
     yaml_has(one, "end: 15 min")
     yaml_has(two, "end: 15 min")
     assert "step: 0.5 s" in shuttle.read_text() and not errors1 and not errors2
+    # a run started and cancelled from the page
+    one.click("#run")
+    one.wait_for_selector("#cancel:enabled")
+    one.click("#cancel")
+    one.wait_for_selector("#run-state:has-text('cancelled')", timeout=120_000)
+    assert one.is_enabled("#run") and one.is_disabled("#cancel")
+    assert one.locator("#results").is_hidden()
 
 
 def test_build_a_mission_from_an_empty_workspace(tmp_path, serve, browser):

@@ -24,6 +24,9 @@ import numpy as np
 from lincov.spec.diagnostics import SpecError
 
 
+KEEP = 4  # runs whose results stay in memory
+
+
 class Cancelled(Exception):
     """The user cancelled the run."""
 
@@ -101,6 +104,8 @@ class Runs:
         with self._lock:
             run = Run(id=str(next(self._ids)), backend=backend)
             self.runs[run.id] = run
+            for old in list(self.runs)[:-KEEP]:  # a long session keeps the last few runs' results only
+                del self.runs[old]
         threading.Thread(target=self._work, args=(run,), daemon=True, name=f"lincov-run-{run.id}").start()
         return run
 
