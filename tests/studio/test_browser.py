@@ -240,6 +240,11 @@ def test_build_a_mission_from_an_empty_workspace(tmp_path, serve, browser):
     page.click("#dialog-ok")
     yaml_has(page, "sensor: sat.two_way_range")
 
+    page.click("#tree li[data-path='simulation']")  # a list field takes "a, b, c"
+    page.click("details[data-path='simulation/output'] > summary")
+    page.fill("input[name='simulation/output/covariance']", "0 s, 5 min, end")
+    yaml_has(page, "    covariance: [0 s, 5 min, end]\n")
+
     page.click("#tree li[data-path='initial_covariance']")
     for path, sigma in [("sat.r", "100 m"), ("sat.v", "0.1 m/s"), ("site.r", "10 m")]:
         page.click("button.add-entry[data-path='initial_covariance/+']")
@@ -256,6 +261,7 @@ def test_build_a_mission_from_an_empty_workspace(tmp_path, serve, browser):
     page.click("#plot-go")
     page.wait_for_function("document.querySelectorAll('#plot path.curve').length === 3")
     assert "sat.two_way_range → site" in page.locator("#timeline text").all_text_contents()
+    assert page.locator("#cov-at option").all_inner_texts() == ["0 s", "300 s", "600 s"]
     page.click("#budget-go")
     page.wait_for_selector("#budget th:has-text('total 1-sigma (RSS)')", timeout=120_000)
     assert page.locator("#budget tr").first.locator("th").all_inner_texts()[:2] == ["source", "sat.r (% of variance)"]

@@ -278,8 +278,12 @@ function field(path, sub, value) {
       placeholder: value === undefined ? ((S.defaults || {})[pathKey(path)] || placeholder(r, doc)) : "" });
     if (value === undefined) input.classList.add("unset");
     input.dataset.kind = kind; input.dataset.was = typeof value;
-    const listy = r.type === "array" && !(resolve(r.items || {}).type === "array");
-    if (listy) input.placeholder = "a, b, c";
+    // a list of scalars (names, times, enum values): "a, b" is written [a, b]
+    const scalarList = (x) => { x = resolve(x); return x.type === "array" && !["array", "object"].includes(resolve(x.items || {}).type) && !(resolve(x.items || {}).anyOf || []).some((a) => resolve(a).type === "array"); };
+    const listy = (scalarList(r) || (r.anyOf || []).some(scalarList) && !(r.anyOf || []).some((a) => resolve(a).type === "array" && !scalarList(a)))
+      && !(Array.isArray(value) && value.some((x) => x !== null && typeof x === "object"));
+    if (listy && Array.isArray(value)) input.value = value.join(", ");
+    if (listy && value === undefined && !(S.defaults || {})[pathKey(path)]) input.placeholder = "a, b, c";
     input.addEventListener("input", () => fieldChanged(path, input.value, listy ? "list" : kind === "flow" || typeof value === "object" ? "flow" : (r.type === "integer" || r.type === "number") ? "number" : "text"));
   }
   row.append(input);
@@ -309,7 +313,7 @@ function fieldChanged(path, raw, how) {
     if (raw.trim() === "") op = { op: "delete", path };
     else if (how === "bool") op = { op: "set", path, value: raw === "true" };
     else if (how === "number" && /^-?\d+(\.\d*)?([eE][-+]?\d+)?$/.test(raw.trim())) op = { op: "set", path, value: Number(raw) };
-    else if (how === "list") op = { op: "set", path, yaml: /^\s*[\[{]/.test(raw) ? raw : `[${raw}]` };
+    else if (how === "list") op = { op: "set", path, yaml: /^\s*[\[{]/.test(raw) || !raw.includes(",") && !Array.isArray(get(S.state.tree, path)) ? raw : `[${raw}]` };
     else if (how === "flow" || how === "number") op = { op: "set", path, yaml: raw };
     else op = { op: "set", path, value: raw };
     edit([op], { keepForm: true });
