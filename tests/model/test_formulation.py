@@ -260,3 +260,17 @@ def test_range_rate_to_a_beacon_folds_velocity_into_the_body_frame_error(tmp_pat
         np.testing.assert_allclose(b[k], (rdot(dr=d) - rdot(dr=-d)) / 2, rtol=1e-6, atol=1e-12)
         np.testing.assert_allclose(b[3 + k], (rdot(dv=1e-3 * d) - rdot(dv=-1e-3 * d)) / 2e-3, rtol=1e-6)
         np.testing.assert_allclose(b[9 + k], (rdot(db=d) - rdot(db=-d)) / 2, rtol=1e-6, atol=1e-12)
+
+
+def test_a_mission_without_platforms_is_a_diagnostic_not_a_crash(tmp_path):
+    """Found by the studio: an empty workspace has no error state to analyse."""
+    import lincov
+    from lincov.spec.diagnostics import SpecError
+
+    path = tmp_path / "empty.yaml"
+    path.write_text("lincov: 1\nname: empty\nbodies: {earth: {}}\nsimulation: {end: 10 s, step: 1 s}\n")
+    with pytest.raises(SpecError) as exc:
+        lincov.formulate(lincov.load(path))
+    assert [str(d) for d in exc.value.diagnostics] == [
+        f"{path}:1:1: error: the mission has no error states: it has no platform to analyse; "
+        "add a platform (docs/LANGUAGE.md section 6)"]

@@ -82,6 +82,10 @@ def formulate(mission: Mission) -> Problem:
     bodies = _bodies(mission)
     world = World(mission)
     layout = lay_out(mission)
+    if not layout.states:
+        raise FormulationError([Diagnostic(Span(mission.source, 1, 1),
+                                           "the mission has no error states: it has no platform to analyse",
+                                           "add a platform (docs/LANGUAGE.md section 6)")])
     signals = tuple(s for name in mission.platforms for s in platform_signals(name))
     symbols = {s.symbol for s in signals}
     F, Q = formulate_dynamics(mission, layout, world, symbols)
