@@ -58,14 +58,13 @@ class _Group(click.Group):
 
     def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
         """click's command list, with the lazy commands' help taken from SHORT_HELP."""
-        from click.utils import make_default_short_help
-
         names = self.list_commands(ctx)
         limit = formatter.width - 6 - max(len(n) for n in names)
         rows = []
         for name in names:
             if name in self.LAZY and name in self.SHORT_HELP:
-                rows.append((name, make_default_short_help(self.SHORT_HELP[name], limit)))
+                # a stand-in command with the same help: click shortens it as it would the real one
+                rows.append((name, click.Command(name, help=self.SHORT_HELP[name]).get_short_help_str(limit)))
                 continue
             cmd = self.get_command(ctx, name)
             if cmd is not None and not cmd.hidden:
