@@ -23,7 +23,7 @@ import sympy as sp
 from lincov.model.dynamics import parameter_values
 from lincov.model.expressions import build_in, fail, make_scope
 from lincov.model.layout import Layout
-from lincov.model.problem import Constraint, Measurement, Schedule
+from lincov.model.problem import Constraint, Measurement, Schedule, state_symbol
 from lincov.model.signals import QUANTITIES, World, signal_symbol, skew
 from lincov.spec.mission import Manifestation, Mission
 
@@ -349,6 +349,25 @@ class Formulator:
             else:
                 constraints.extend(self._geometry(payload, m, targets))
         constraints = tuple(constraints)
+        model = None
+        if tpl.h is not None:
+            # error terms enter h as their values: the generic term symbols of the
+            # manifestation (self.<term>) and of far ends (<assoc>.<term>) become the
+            # state symbols of their indices (lincov.filter evaluates h at a full state)
+            terms: dict = {}
+            owners = {"self": m}
+            for assoc, name in targets.items():
+                far = self._far_manifestation(name, m.sensor) if name in mission.platforms else None
+                if far is not None:
+                    owners[assoc] = far
+            for owner, man in owners.items():
+                for tname in man.model:
+                    g = self.layout.group(f"{man.path}.{tname}")
+                    if g.size == 1:
+                        terms[sp.Symbol(f"{owner}.{tname}", real=True)] = state_symbol(g.start)
+                    for k in range(g.size):
+                        terms[sp.Symbol(f"{owner}.{tname}[{k}]", real=True)] = state_symbol(g.start + k)
+            model = bound(tpl.h).xreplace(terms)
         target = "+".join(targets.values())
         return Measurement(
             name=f"{m.path}->{target}" if target else m.path,
@@ -360,6 +379,7 @@ class Formulator:
             constraints=constraints,
             variance_source=(f"{sensor_def.variance.span}: variance '{sensor_def.variance.text}'"
                              if sensor_def.variance is not None else ""),
+            model=model,
         )
 
 

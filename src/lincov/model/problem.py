@@ -243,6 +243,17 @@ class Measurement:
     constraints: tuple[Constraint, ...] = ()
     #: where the variance is written, "FILE:LINE:COL: 'text'", for a run that finds it negative
     variance_source: str = ""
+    #: the measurement model h itself (the sensor's ``measurement``), over the
+    #: nominal signals, ``t`` and :func:`state_symbol` of the error terms it reads;
+    #: evaluated at a full state (signals of the true or estimated platforms) it is
+    #: the measured value. ``None`` for a sensor given only by its ``sensitivity``.
+    model: sp.Basic | None = None
+
+
+def state_symbol(index: int) -> sp.Symbol:
+    """The symbol that stands for the value of error state ``index`` in
+    ``Measurement.model`` (sensor error terms enter h as their values)."""
+    return sp.Symbol(f"x[{index}]", real=True)
 
 
 # --------------------------------------------------------------------------
