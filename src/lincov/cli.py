@@ -41,6 +41,8 @@ class _Group(click.Group):
         "montecarlo": ("lincov.analysis.cli_studies", "montecarlo_command"),
         "report": ("lincov.analysis.cli_studies", "report_command"),
         "studio": ("lincov.studio.command", "studio_command"),
+        "filter": ("lincov.filter.cli_filter", "filter_command"),
+        "filter-check": ("lincov.filter.cli_filter", "filter_check_command"),
     }
 
     #: the first paragraph of each lazy command's help, so that `lincov --help`
@@ -51,6 +53,9 @@ class _Group(click.Group):
         "montecarlo": "Monte Carlo validation of MISSION's covariance: sample against predicted variance.",
         "report": "One self-contained HTML report of a mission (run here) or of a results file.",
         "studio": "The studio: edit, check and run a mission in the browser (127.0.0.1 only).",
+        "filter": "Generate MISSION's navigation filter: a C99 extended Kalman filter library (`make -C OUT`).",
+        "filter-check": "Check the generated filter against simulated truths: sigma ratios and NEES; exit 4 when "
+                        "inconsistent.",
     }
 
     def list_commands(self, ctx: click.Context) -> list[str]:

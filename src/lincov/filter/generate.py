@@ -62,6 +62,14 @@ class FilterSource:
     platform: str
 
 
+class Unsupported(CodegenError):
+    """A part of the mission the filter cannot carry yet; ``name`` is the object (a platform)."""
+
+    def __init__(self, message: str, name: str):
+        super().__init__(message)
+        self.name = name
+
+
 class _Time:
     time_symbol = T
 
@@ -168,9 +176,10 @@ class Layout:
                 except KeyError:
                     raise CodegenError(f"signal of unknown object {obj!r}") from None
                 if not isinstance(tr, FixedTrajectory):
-                    raise CodegenError(
-                        f"the filter does not yet support {type(tr).__name__} {obj!r} (its nominal is a table "
-                        "the filter would have to carry); supported: orbiters, beacons")
+                    raise Unsupported(
+                        f"the filter does not yet support the {type(tr).__name__.replace('Trajectory', '').lower()} "
+                        f"trajectory of {obj} (its nominal is a table the filter would have to carry); "
+                        "supported: orbiters, beacons", obj)
                 body = bodies[tr.body]
                 rb = sp.Matrix([float(c) for c in tr.r_body])
                 g = self.groups.get(f"{obj}.r")

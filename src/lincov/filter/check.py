@@ -1,0 +1,422 @@
+"""filter-check: the generated filter against a simulated truth (issue 17; docs/FILTER.md).
+
+``filter_check(problem, runs, seed) -> FilterCheck``:
+
+1. the covariance run (``lincov.engine.recursion.record``, with the ``stm``
+   integrator the filter uses) gives the prediction (the variance at the
+   output times), the step grid, the measurements taken (time, index,
+   alpha2) and each step's transition Phi and process noise Qd;
+2. the truth, per run (the nonlinear Monte Carlo of
+   ``lincov.analysis.nonlinear``, re-stated here without its filter): the
+   initial error drawn from P0; orbiters integrated under their body's gravity
+   (``solve_ivp`` DOP853, rtol 1e-12) from the nominal plus that error; the
+   other error states by Phi (with its coupling to the orbits' deviations from
+   the nominal); every step adds a draw of Qd; each taken measurement's value
+   is the mission's model h at the true state plus a draw of N(0, alpha2)
+   (a sensor without a model: b' x at the nominal, plus noise).  Run i draws
+   from ``numpy.random.default_rng([seed, i])``: initial error, each step's
+   process noise, each measurement's noise;
+3. the compiled filter (a shared library through ctypes) is fed, run by run,
+   the measured values at their times, and its estimate and covariance are
+   read at the output times;
+4. statistics of the estimation error e = truth - estimate:
+   * sigma ratio: with R runs and zero-mean errors, ``R s^2 / sigma^2`` is
+     chi-square with R degrees of freedom, so ``s / sigma`` has the 99 %
+     band ``sqrt(chi2(0.005, R) / R) .. sqrt(chi2(0.995, R) / R)``, sigma the
+     linear covariance prediction;
+   * NEES: ``e' P^-1 e`` with the filter's own P (states of zero variance
+     left out; evaluated on the correlation form), averaged over the runs:
+     R times the mean is chi-square with R d degrees of freedom (d states),
+     band ``chi2(0.005, R d) / R .. chi2(0.995, R d) / R``.
+   The cells of one state are correlated in time, so each statistic passes
+   when the fraction of its cells inside the band is at least the binomial
+   0.1 % lower quantile of 99 % coverage for as many independent draws as
+   there are states (sigma ratio) or output times (NEES) - the rule of
+   ``lincov.analysis.montecarlo``.
+"""
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+from scipy import stats
+from scipy.integrate import solve_ivp
+
+from lincov.codegen.build import compile_command
+from lincov.engine.nominal import Nominal
+from lincov.engine.recursion import record, transitions
+from lincov.filter.generate import Layout, Y_symbol, generate, gravity
+from lincov.model.problem import T, Problem, state_symbol
+
+COVERAGE = 0.99
+ALPHA = 1e-3
+
+
+def stm_problem(problem: Problem) -> Problem:
+    """The Problem with the ``stm`` integrator (the filter's covariance form)."""
+    return replace(problem, simulation=replace(problem.simulation, integrator="stm"))
+
+
+def sqrt_psd(M: np.ndarray) -> np.ndarray:
+    """L with L L' = M (symmetric PSD, possibly singular: eigen-decomposition)."""
+    M = 0.5 * (M + M.T)
+    lam, V = np.linalg.eigh(M)
+    return V * np.sqrt(np.maximum(lam, 0.0))[None, :]
+
+
+# ------------------------------------------------------------------ building
+def build_library(files: dict, where: Path) -> Path:
+    """Write the filter's files into ``where`` and compile the shared library."""
+    where.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (where / name).write_text(text)
+    cc = shutil.which("cc") or "cc"
+    compile_command([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared", "nav_filter.c",
+                     "-o", "libnav_filter.so", "-lm"], where, "the navigation filter")
+    return where / "libnav_filter.so"
+
+
+class CFilter:
+    """The compiled filter through ctypes: one nav_filter struct, owned here."""
+
+    def __init__(self, so: Path, n: int):
+        lib = ctypes.CDLL(str(so))
+        dp = ctypes.POINTER(ctypes.c_double)
+        lib.nav_filter_size.restype = ctypes.c_size_t
+        lib.nav_filter_init.argtypes = [ctypes.c_void_p]
+        lib.nav_filter_propagate.argtypes = [ctypes.c_void_p, ctypes.c_double]
+        lib.nav_filter_update.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, dp]
+        lib.nav_filter_estimate.argtypes = [ctypes.c_void_p, dp]
+        lib.nav_filter_covariance.argtypes = [ctypes.c_void_p, dp]
+        self.lib, self.n = lib, n
+        self.buf = ctypes.create_string_buffer(lib.nav_filter_size())
+        self.x = np.zeros(n)
+        self.P = np.zeros((n, n))
+        self.g = np.zeros(n)
+
+    def init(self):
+        self.lib.nav_filter_init(self.buf)
+
+    def propagate(self, t: float):
+        rc = self.lib.nav_filter_propagate(self.buf, t)
+        if rc:
+            raise RuntimeError(f"nav_filter_propagate({t}) returned {rc}")
+
+    def update(self, m: int, t: float, z: float) -> np.ndarray:
+        rc = self.lib.nav_filter_update(self.buf, m, t, z, self.g.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        if rc:
+            raise RuntimeError(f"nav_filter_update({m}, {t}) returned {rc}")
+        return self.g.copy()
+
+    def estimate(self) -> np.ndarray:
+        self.lib.nav_filter_estimate(self.buf, self.x.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        return self.x.copy()
+
+    def covariance(self) -> np.ndarray:
+        self.lib.nav_filter_covariance(self.buf, self.P.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        return self.P.copy()
+
+
+# --------------------------------------------------------------------- truth
+def _vectorized(f, args, count: int, R: int):
+    out = f(*args)
+    return [np.broadcast_to(np.asarray(v, dtype=float), (R,)).copy() for v in out] if count else []
+
+
+class Model:
+    """The mission's signals and measurement models as numpy functions of
+    (Y full orbit states, x error states, t), vectorized over runs."""
+
+    def __init__(self, problem: Problem):
+        self.problem = problem
+        self.lay = Layout(problem)
+        n, nO = problem.n, len(self.lay.orbiters)
+        self.ysyms = [Y_symbol(j) for j in range(6 * nO)]
+        self.xsyms = [state_symbol(i) for i in range(n)]
+        sx = self.lay.signal_exprs()
+        args = self.ysyms + self.xsyms + [T]
+        self._sig = sp.lambdify(args, sx, modules="numpy", cse=True)
+        self.nsig = len(sx)
+        sigsyms = [s.symbol for s in problem.signals]
+        self._meas = []
+        for m in problem.measurements:
+            e = m.model if m.model is not None else sp.Integer(0)
+            self._meas.append(sp.lambdify(sigsyms + self.xsyms + [T], [e], modules="numpy", cse=True))
+        self.bodies = {b.name: b for b in problem.bodies}
+        acc = []
+        for o, (tr, _, _) in enumerate(self.lay.orbiters):
+            acc.extend(list(gravity(self.bodies.get(tr.body), self.ysyms[6 * o:6 * o + 3])))
+        self._acc = sp.lambdify(self.ysyms, acc, modules="numpy", cse=True)
+
+    def signals(self, Y, x, t, R):
+        return _vectorized(self._sig, list(Y) + list(x) + [t], self.nsig, R)
+
+    def h(self, mi, S, x, t, R):
+        return _vectorized(self._meas[mi], list(S) + list(x) + [t], 1, R)[0]
+
+    def orbit_rate(self, Y):
+        a = self._acc(*Y) if len(Y) else []
+        out = np.empty_like(Y)
+        for o in range(len(Y) // 6):
+            out[6 * o:6 * o + 3] = Y[6 * o + 3:6 * o + 6]
+            for k in range(3):
+                out[6 * o + 3 + k] = a[3 * o + k]
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class FilterCheck:
+    states: list
+    time: np.ndarray  # (T,) output times
+    predicted: np.ndarray  # (T, n) linear covariance variance
+    sample: np.ndarray  # (T, n) mean of e^2 over runs
+    ratio: np.ndarray  # (T, n) sample sigma / predicted sigma (nan where not judged)
+    band: tuple  # (lo, hi) of the sigma ratio
+    nees: np.ndarray  # (T,) mean NEES over runs
+    nees_band: np.ndarray  # (T, 2)
+    nees_dof: np.ndarray  # (T,) states in the NEES
+    runs: int
+    ratio_inside: float
+    ratio_threshold: float
+    nees_inside: float
+    nees_threshold: float
+    filter_vs_lincov: float  # max relative sigma difference, filter's own P vs prediction (run 0)
+
+    @property
+    def ratio_passed(self) -> bool:
+        return self.ratio_inside >= self.ratio_threshold
+
+    @property
+    def nees_passed(self) -> bool:
+        return self.nees_inside >= self.nees_threshold
+
+    @property
+    def passed(self) -> bool:
+        return self.ratio_passed and self.nees_passed
+
+    def summary(self) -> str:
+        lo, hi = self.band
+        return "\n".join([
+            f"{'PASS' if self.ratio_passed else 'FAIL'}: sigma ratio (sample / linear covariance) inside "
+            f"[{lo:.3f}, {hi:.3f}] (99%, {self.runs} runs) in {100 * self.ratio_inside:.1f}% of cells; "
+            f"needed {100 * self.ratio_threshold:.1f}%",
+            f"{'PASS' if self.nees_passed else 'FAIL'}: mean NEES inside its 99% chi-square band at "
+            f"{100 * self.nees_inside:.1f}% of {self.time.size} output times; needed {100 * self.nees_threshold:.1f}%",
+            f"filter's own sigmas vs the linear covariance (run 0): max relative difference {self.filter_vs_lincov:.3g}",
+        ])
+
+
+def _nees(e: np.ndarray, P: np.ndarray) -> tuple[float, int]:
+    d = np.diagonal(P).copy()
+    keep = d > 0
+    if not keep.any():
+        return 0.0, 0
+    s = np.sqrt(d[keep])
+    C = P[np.ix_(keep, keep)] / np.outer(s, s)
+    y = e[keep] / s
+    return float(y @ np.linalg.lstsq(C, y, rcond=1e-13)[0]), int(keep.sum())
+
+
+def filter_check(problem: Problem, runs: int = 100, seed: int = 0, platform: str | None = None,
+                 variance_scale: float = 1.0, workdir: Path | None = None, progress=None) -> FilterCheck:
+    """Simulate ``runs`` truths, run the generated filter on their measurements, compare (module doc).
+    ``variance_scale`` generates the filter with a wrong measurement noise model (the check must fail)."""
+    prob = stm_problem(problem)
+    src = generate(prob, platform, variance_scale=variance_scale)
+    own = workdir is None
+    wd = Path(tempfile.mkdtemp(prefix="lincov-filter-")) if own else Path(workdir)
+    try:
+        so = build_library(src.files, wd)
+        return _check(prob, src, so, runs, seed, progress)
+    finally:
+        if own:
+            shutil.rmtree(wd, ignore_errors=True)
+
+
+def _check(prob: Problem, src, so: Path, runs: int, seed: int, progress) -> FilterCheck:
+    rec = record(prob)
+    n, R = prob.n, int(runs)
+    times, out_k = rec.times, np.asarray(rec.out_k, dtype=int)
+    N = len(times) - 1
+    model = Model(prob)
+    lay = model.lay
+    nO = len(lay.orbiters)
+    full = np.array(sorted(lay.full), dtype=int)
+    yidx = np.array([lay.full[i] for i in full], dtype=int)
+    other = np.array([i for i in range(n) if i not in lay.full], dtype=int)
+    Phis, Lqs = [], []
+    for Phi, Qd in transitions(rec):
+        Phis.append(Phi)
+        Lqs.append(sqrt_psd(Qd))
+    events = [(k, g.meas, g.alpha2) for k in sorted(rec.gains) for g in rec.gains[k]]
+    nominal = Nominal(prob, times)
+    nomY = np.zeros((N + 1, 6 * nO))
+    for o, (tr, _, _) in enumerate(lay.orbiters):
+        b = nominal.platforms[tr.name].boundary
+        nomY[:, 6 * o:6 * o + 3] = b[0]
+        nomY[:, 6 * o + 3:6 * o + 6] = b[1]
+    sig_nom = nominal.signals("boundary", 0, N + 1)  # (n_sig, N+1)
+    # --- random numbers: run i from default_rng([seed, i])
+    numbers = n + N * n + len(events)
+    Z = np.empty((R, numbers))
+    for i in range(R):
+        Z[i] = np.random.default_rng([int(seed), i]).standard_normal(numbers)
+    x0 = sqrt_psd(np.asarray(prob.P0, float)) @ Z[:, :n].T  # (n, R)
+    Zw = Z[:, n:n + N * n].reshape(R, N, n)
+    Zv = Z[:, n + N * n:]
+    # --- truth
+    Yt = nomY[0][:, None] + np.zeros((6 * nO, R))
+    if full.size:
+        Yt[yidx] += x0[full]
+    xt = np.zeros((n, R))
+    xt[other] = x0[other]
+    T_out = out_k.size
+    row = {int(k): r for r, k in enumerate(out_k)}
+    truth = np.zeros((T_out, n, R))
+
+    def full_truth():
+        e = xt.copy()
+        if full.size:
+            e[full] = Yt[yidx]
+        return e
+
+    truth[0] = full_truth()
+    zs = np.zeros((len(events), R))
+    ev = 0
+
+    def rate(t, y):
+        return model.orbit_rate(y.reshape(6 * nO, R)).reshape(-1)
+
+    for k in range(N):
+        t0, t1 = times[k], times[k + 1]
+        Ph = Phis[k]
+        w = Lqs[k] @ Zw[:, k, :].T
+        dY = np.zeros((n, R))
+        if full.size:
+            dY[full] = Yt[yidx] - nomY[k][yidx][:, None]
+        lin_new = Ph[np.ix_(other, other)] @ xt[other] + Ph[np.ix_(other, full)] @ dY[full] + w[other]
+        if nO:
+            sol = solve_ivp(rate, (t0, t1), Yt.reshape(-1), method="DOP853", rtol=1e-12, atol=1e-9, t_eval=[t1])
+            if not sol.success:
+                raise RuntimeError(f"truth orbit integration failed at {t0:g} s: {sol.message}")
+            Yt = sol.y[:, -1].reshape(6 * nO, R)
+            Yt[yidx] += Ph[np.ix_(full, other)] @ xt[other] + w[full]
+        xt[other] = lin_new
+        while ev < len(events) and events[ev][0] == k + 1:
+            _, mi, alpha2 = events[ev]
+            m = prob.measurements[mi]
+            if m.model is not None:
+                S = model.signals(Yt, xt, t1, R)
+                z = model.h(mi, S, xt, t1, R)
+            else:
+                idx = [i for i, _ in m.sensitivity]
+                bvals = sp.lambdify([s.symbol for s in prob.signals] + [T], [e for _, e in m.sensitivity],
+                                    modules="numpy")(*sig_nom[:, k + 1], t1)
+                z = sum(float(bv) * full_truth()[i] for i, bv in zip(idx, bvals))
+            zs[ev] = z + np.sqrt(max(alpha2, 0.0)) * Zv[:, ev]
+            ev += 1
+        r_ = row.get(k + 1)
+        if r_ is not None:
+            truth[r_] = full_truth()
+        if progress:
+            progress(0.5 * (k + 1) / N)
+    # --- the filter, run by run
+    f = CFilter(so, n)
+    est = np.zeros((T_out, n, R))
+    nees = np.zeros((T_out, R))
+    dof = np.zeros(T_out, dtype=int)
+    sig0 = np.zeros((T_out, n))
+    for r in range(R):
+        f.init()
+        ev = 0
+
+        def keep(rr):
+            x = f.estimate()
+            P = f.covariance()
+            est[rr, :, r] = x
+            nees[rr, r], dof[rr] = _nees(truth[rr, :, r] - x, P)
+            if r == 0:
+                sig0[rr] = np.diagonal(P)
+
+        keep(0)
+        for k in range(N):
+            f.propagate(times[k + 1])
+            while ev < len(events) and events[ev][0] == k + 1:
+                f.update(events[ev][1], times[k + 1], zs[ev, r])
+                ev += 1
+            rr = row.get(k + 1)
+            if rr is not None:
+                keep(rr)
+        if progress:
+            progress(0.5 + 0.5 * (r + 1) / R)
+    e = truth - est
+    sample = np.mean(e * e, axis=2)
+    pred = rec.variance
+    scale = np.max(np.abs(pred), axis=0, keepdims=True)
+    judged = pred > 1e-12 * np.maximum(scale, 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(judged, np.sqrt(sample / np.where(judged, pred, 1.0)), np.nan)
+        rel = np.where(judged, np.abs(np.sqrt(sig0 / np.where(judged, pred, 1.0)) - 1.0), 0.0)
+    lo = float(np.sqrt(stats.chi2.ppf((1 - COVERAGE) / 2, R) / R))
+    hi = float(np.sqrt(stats.chi2.ppf(1 - (1 - COVERAGE) / 2, R) / R))
+    inside = (ratio >= lo) & (ratio <= hi)
+    cells = int(judged.sum())
+    ratio_inside = float(inside[judged].sum() / max(1, cells))
+    n_states = int(judged.any(axis=0).sum())
+    ratio_thr = float(stats.binom.ppf(ALPHA, n_states, COVERAGE) / max(1, n_states))
+    mean_nees = nees.mean(axis=1)
+    band = np.stack([stats.chi2.ppf((1 - COVERAGE) / 2, R * np.maximum(dof, 1)) / R,
+                     stats.chi2.ppf(1 - (1 - COVERAGE) / 2, R * np.maximum(dof, 1)) / R], axis=1)
+    nin = (mean_nees >= band[:, 0]) & (mean_nees <= band[:, 1])
+    nees_inside = float(nin.mean())
+    nees_thr = float(stats.binom.ppf(ALPHA, T_out, COVERAGE) / T_out)
+    return FilterCheck([s.path for s in prob.states], times[out_k], pred, sample, ratio, (lo, hi), mean_nees, band,
+                       dof, R, ratio_inside, ratio_thr, nees_inside, nees_thr, float(np.max(rel)))
+
+
+# ---------------------------------------------------------------- outputs
+def table(fc: FilterCheck, rows: int = 12) -> list[tuple]:
+    """(time, mean NEES, NEES band lo, hi, min ratio, max ratio) at up to ``rows`` output times."""
+    pick = np.unique(np.linspace(0, fc.time.size - 1, min(rows, fc.time.size)).round().astype(int))
+    out = []
+    for i in pick:
+        r = fc.ratio[i][np.isfinite(fc.ratio[i])]
+        out.append((float(fc.time[i]), float(fc.nees[i]), float(fc.nees_band[i, 0]), float(fc.nees_band[i, 1]),
+                    float(r.min()) if r.size else float("nan"), float(r.max()) if r.size else float("nan")))
+    return out
+
+
+def plot(fc: FilterCheck, path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    for j, name in enumerate(fc.states):
+        col = fc.ratio[:, j]
+        if np.isfinite(col).any():
+            a1.plot(fc.time, col, lw=0.8, label=name)
+    a1.axhline(fc.band[0], color="k", ls="--", lw=1)
+    a1.axhline(fc.band[1], color="k", ls="--", lw=1)
+    a1.set_ylabel("sample sigma / linear covariance sigma")
+    a1.set_title(f"filter-check, {fc.runs} runs: {'consistent' if fc.passed else 'INCONSISTENT'}")
+    if len(fc.states) <= 16:
+        a1.legend(fontsize=6, ncol=2)
+    a2.plot(fc.time, fc.nees, "b-", label="mean NEES")
+    a2.plot(fc.time, fc.nees_band[:, 0], "k--", lw=1, label="99% chi-square band")
+    a2.plot(fc.time, fc.nees_band[:, 1], "k--", lw=1)
+    a2.set_yscale("log")
+    a2.set_xlabel("time (s)")
+    a2.set_ylabel("NEES")
+    a2.legend(fontsize=7)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
