@@ -26,13 +26,16 @@
      linear covariance prediction;
    * NEES: ``e' P^-1 e`` with the filter's own P (states of zero variance
      left out; evaluated on the correlation form), averaged over the runs:
-     R times the mean is chi-square with R d degrees of freedom (d states),
-     band ``chi2(0.005, R d) / R .. chi2(0.995, R d) / R``.
-   The cells of one state are correlated in time, so each statistic passes
+     R times the mean is chi-square with R d degrees of freedom (d states).
+   The cells of one state are correlated in time.  The sigma ratio passes
    when the fraction of its cells inside the band is at least the binomial
    0.1 % lower quantile of 99 % coverage for as many independent draws as
-   there are states (sigma ratio) or output times (NEES) - the rule of
-   ``lincov.analysis.montecarlo``.
+   there are states (the rule of ``lincov.analysis.montecarlo``).  The NEES
+   passes when it is inside its band at every one of the T output times,
+   the band taken at the Bonferroni level 1 % / T
+   (``chi2(a/2, R d) / R .. chi2(1 - a/2, R d) / R``, a = 0.01 / T): a
+   consistent filter then fails with probability at most 1 %, however the
+   times are correlated.
 """
 from __future__ import annotations
 
@@ -205,8 +208,8 @@ class FilterCheck:
             f"{'PASS' if self.ratio_passed else 'FAIL'}: sigma ratio (sample / linear covariance) inside "
             f"[{lo:.3f}, {hi:.3f}] (99%, {self.runs} runs) in {100 * self.ratio_inside:.1f}% of cells; "
             f"needed {100 * self.ratio_threshold:.1f}%",
-            f"{'PASS' if self.nees_passed else 'FAIL'}: mean NEES inside its 99% chi-square band at "
-            f"{100 * self.nees_inside:.1f}% of {self.time.size} output times; needed {100 * self.nees_threshold:.1f}%",
+            f"{'PASS' if self.nees_passed else 'FAIL'}: mean NEES inside its chi-square band (99% jointly, Bonferroni) "
+            f"at {100 * self.nees_inside:.1f}% of {self.time.size} output times; needed all",
             f"filter's own sigmas vs the linear covariance (run 0): max relative difference {self.filter_vs_lincov:.3g}",
         ])
 
@@ -370,11 +373,14 @@ def _check(prob: Problem, src, so: Path, runs: int, seed: int, progress) -> Filt
     n_states = int(judged.any(axis=0).sum())
     ratio_thr = float(stats.binom.ppf(ALPHA, n_states, COVERAGE) / max(1, n_states))
     mean_nees = nees.mean(axis=1)
-    band = np.stack([stats.chi2.ppf((1 - COVERAGE) / 2, R * np.maximum(dof, 1)) / R,
-                     stats.chi2.ppf(1 - (1 - COVERAGE) / 2, R * np.maximum(dof, 1)) / R], axis=1)
+    # Bonferroni: every output time inside its band at level (1 - COVERAGE) / T, so that a
+    # consistent filter fails with probability <= 1 - COVERAGE whatever the correlation in time
+    a = (1 - COVERAGE) / T_out
+    band = np.stack([stats.chi2.ppf(a / 2, R * np.maximum(dof, 1)) / R,
+                     stats.chi2.ppf(1 - a / 2, R * np.maximum(dof, 1)) / R], axis=1)
     nin = (mean_nees >= band[:, 0]) & (mean_nees <= band[:, 1])
     nees_inside = float(nin.mean())
-    nees_thr = float(stats.binom.ppf(ALPHA, T_out, COVERAGE) / T_out)
+    nees_thr = 1.0
     return FilterCheck([s.path for s in prob.states], times[out_k], pred, sample, ratio, (lo, hi), mean_nees, band,
                        dof, R, ratio_inside, ratio_thr, nees_inside, nees_thr, float(np.max(rel)))
 

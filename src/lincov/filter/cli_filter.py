@@ -104,7 +104,7 @@ def filter_check_command(mission: str, runs: int, seed: int, platform: str | Non
     console = Console(file=sys.stdout, highlight=False, soft_wrap=True, markup=False,
                       width=None if sys.stdout.isatty() else 200)
     t = Table(title=f"{problem.name}: filter-check, {runs} runs (seed {seed})")
-    for h in ("t (s)", "mean NEES", "NEES 99% lo", "NEES 99% hi", "min sigma ratio", "max sigma ratio"):
+    for h in ("t (s)", "mean NEES", "NEES band lo", "NEES band hi", "min sigma ratio", "max sigma ratio"):
         t.add_column(h, justify="right")
     for row in table(fc):
         t.add_row(f"{row[0]:g}", *(f"{v:.4g}" for v in row[1:]))

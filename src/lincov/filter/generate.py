@@ -337,7 +337,7 @@ def generate(problem: Problem, platform: str | None = None, variance_scale: floa
     w("static int eval_measurement(int m, double t, const double *s, const double *x, double *hx, double *b,")
     w("                            double *a2)")
     w("{")
-    w("    (void)t; (void)s; (void)x;")
+    w("    (void)t; (void)s; (void)x; (void)hx; (void)a2;")
     w("    memset(b, 0, sizeof(double) * N);")
     w("    switch (m) {")
     for mi, m in enumerate(problem.measurements):

@@ -1,0 +1,190 @@
+"""The generated navigation filter and its consistency check (issue 17, docs/FILTER.md).
+
+Where the reference numbers come from:
+
+* steady-state gain: SciPy's ``solve_discrete_are`` on the double
+  integrator's exact discrete model (Phi = [[1, dt], [0, 1]],
+  Qd = q [[dt^3/3, dt^2/2], [dt^2/2, dt]] written by hand, H = [1, 0]),
+  K = P H' / (H P H' + r);
+* covariance: the numpy engine (``lincov.engine.run``) with the ``stm``
+  integrator, the semantics the filter's covariance follows (SEMANTICS.md);
+  the filter is fed measurement values equal to the model at the nominal, so
+  its estimate stays on the nominal and its covariance must be the engine's;
+* consistency: chi-square and binomial quantiles (SciPy), as the check's
+  docstring derives them.
+"""
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+from click.testing import CliRunner
+from scipy.linalg import solve_discrete_are
+
+import lincov
+from lincov.cli import lincov as cli
+from lincov.engine import run as engine_run
+from lincov.engine.nominal import Nominal
+from lincov.filter.check import CFilter, Model, build_library, filter_check, stm_problem
+from lincov.filter.generate import generate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "engine"))
+from problems import double_integrator, oscillator  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+MISSIONS = HERE / "missions"
+ROOT = HERE.parents[1]
+
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler (cc)")
+pytestmark = needs_cc
+
+
+def _mission(name: str):
+    return lincov.formulate(lincov.load(MISSIONS / f"{name}.yaml"))
+
+
+def _compiled(problem, tmp_path, **kw):
+    src = generate(problem, **kw)
+    return src, CFilter(build_library(src.files, tmp_path), problem.n)
+
+
+# ------------------------------------------------------------------ DARE
+def test_steady_state_gain_is_the_dare_gain(tmp_path):
+    q, r, dt = 0.01, 4.0, 1.0
+    prob = stm_problem(double_integrator(q=q, r=r, dt=dt, end=400.0, update="joseph"))
+    _, f = _compiled(prob, tmp_path)
+    f.init()
+    gain = None
+    for k in range(1, 401):
+        f.propagate(k * dt)
+        gain = f.update(0, k * dt, 0.0)
+    Phi = np.array([[1.0, dt], [0.0, 1.0]])
+    Qd = q * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
+    H = np.array([[1.0, 0.0]])
+    P = solve_discrete_are(Phi.T, H.T, Qd, np.array([[r]]))
+    K = (P @ H.T / (H @ P @ H.T + r)).ravel()
+    np.testing.assert_allclose(gain, K, rtol=1e-9)
+
+
+# --------------------------------------------- covariance as the engine's
+@pytest.mark.parametrize("make", [
+    lambda: double_integrator(bias=(2.0, True), update="shepperd", beta=0.2, end=50.0),
+    lambda: double_integrator(bias=(2.0, False), update="reduced", end=50.0),
+    lambda: double_integrator(update="optimal", end=50.0),
+    lambda: oscillator(end=4.0),
+])
+def test_linear_filter_covariance_is_the_engines(make, tmp_path):
+    prob = stm_problem(make())
+    _, f = _compiled(prob, tmp_path)
+    res = engine_run(prob)
+    times = prob.simulation.times()
+    f.init()
+    got = [np.diagonal(f.covariance())]
+    for t in times[1:]:
+        f.propagate(t)
+        for mi in range(len(prob.measurements)):
+            f.update(mi, t, 0.0)
+        got.append(np.diagonal(f.covariance()))
+    np.testing.assert_allclose(np.asarray(got), res.variance, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["orbiter_beacon", "ground_tracked"])
+def test_orbit_filter_on_the_nominal_has_the_engines_covariance(name, tmp_path):
+    prob = stm_problem(_mission(name))
+    _, f = _compiled(prob, tmp_path)
+    res = engine_run(prob)
+    times = prob.simulation.times()
+    taken = res.measurements
+    model = Model(prob)
+    nominal = Nominal(prob, times)
+    S = nominal.signals("boundary", 0, len(times))
+    index = {m.name: i for i, m in enumerate(prob.measurements)}
+    f.init()
+    by_time = {}
+    for t, sensor, target, ok in zip(taken.time, taken.sensor, taken.target, taken.taken):
+        if ok:
+            by_time.setdefault(round(float(t), 6), []).append(index[f"{sensor}->{target}"])
+    assert sum(len(v) for v in by_time.values()) > 10  # the filter does process measurements
+    out = {round(float(t), 6): i for i, t in enumerate(res.time)}
+    worst = 0.0
+    for k, t in enumerate(times[1:], start=1):
+        f.propagate(t)
+        for mi in by_time.get(round(float(t), 6), []):
+            z = model.h(mi, S[:, k], np.zeros(prob.n), t, 1)[0]  # the model at the nominal
+            f.update(mi, t, z)
+        if round(float(t), 6) in out:
+            want = res.variance[out[round(float(t), 6)]]
+            got = np.diagonal(f.covariance())
+            worst = max(worst, float(np.max(np.abs(got - want) / np.maximum(want, 1e-300))))
+    assert worst < 1e-8, worst
+
+
+# ------------------------------------------------------------ the check
+@pytest.mark.parametrize("name", ["orbiter_beacon", "ground_tracked"])
+def test_filter_check_passes_for_200_runs(name):
+    fc = filter_check(_mission(name), runs=200, seed=11)
+    assert fc.passed, fc.summary()
+    # the band: chi-square quantiles of 200 degrees of freedom, 0.005 and 0.995, from the printed
+    # table (NIST/SEMATECH e-Handbook 1.3.6.7.4: 152.241 and 255.264)
+    assert fc.band == pytest.approx((np.sqrt(152.241 / 200), np.sqrt(255.264 / 200)), rel=1e-5)
+
+
+def test_a_wrong_noise_model_fails_the_check():
+    fc = filter_check(_mission("orbiter_beacon"), runs=200, seed=11, variance_scale=0.01)
+    assert not fc.passed
+    assert not fc.nees_passed, fc.summary()
+
+
+# ---------------------------------------------------------- the library
+def test_library_builds_warning_free_and_runs_clean_under_sanitizers(tmp_path):
+    src = generate(_mission("ground_tracked"))
+    for name, text in src.files.items():
+        (tmp_path / name).write_text(text)
+    subprocess.run(["make", "-C", str(tmp_path)], check=True, capture_output=True)
+    san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-g"]
+    subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", *san, "nav_filter_demo.c",
+                    "nav_filter.c", "-o", "demo_san", "-lm"], cwd=tmp_path, check=True, capture_output=True)
+    p = subprocess.run([str(tmp_path / "demo_san")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "runtime error" not in p.stderr and "AddressSanitizer" not in p.stderr
+    lines = p.stdout.split()
+    assert lines[0] == "sat.r[0]" and float(lines[1]) > 0
+
+
+def test_hostile_mission_text_reaches_source_only_escaped(tmp_path):
+    text = (MISSIONS / "ground_tracked.yaml").read_text().replace(
+        "name: ground-tracked orbiter", 'name: "x */ int evil; /* ??/ \\\\"')
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    prob = lincov.formulate(lincov.load(path))
+    src = generate(prob)
+    assert "int evil" not in src.files["nav_filter.c"].replace("x %2A/ int evil", "")
+    build_library(src.files, tmp_path / "lib")
+
+
+# ------------------------------------------------------------------ CLI
+def test_cli_filter_writes_a_library(tmp_path):
+    out = tmp_path / "f"
+    r = CliRunner().invoke(cli, ["filter", str(MISSIONS / "orbiter_beacon.yaml"), "--lang", "c", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert {"nav_filter.h", "nav_filter.c", "Makefile", "README"} <= {p.name for p in out.iterdir()}
+    subprocess.run(["make", "-C", str(out)], check=True, capture_output=True)
+
+
+def test_cli_unknown_platform_is_a_usage_error(tmp_path):
+    r = CliRunner().invoke(cli, ["filter", str(MISSIONS / "orbiter_beacon.yaml"), "-o", str(tmp_path),
+                                 "--platform", "nobody"])
+    assert r.exit_code == 2 and "nobody" in r.output
+
+
+def test_cli_filter_check_table_and_plot(tmp_path):
+    r = CliRunner().invoke(cli, ["filter-check", str(MISSIONS / "ground_tracked.yaml"), "--runs", "20",
+                                 "-o", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert "mean NEES" in r.output and (tmp_path / "filter_check.png").stat().st_size > 0
