@@ -142,7 +142,8 @@ class Model:
         self.ysyms = [Y_symbol(j) for j in range(6 * nO)]
         self.xsyms = [state_symbol(i) for i in range(n)]
         sx = self.lay.signal_exprs()
-        args = self.ysyms + self.xsyms + [T]
+        self.nsyms = [sym for sym, _, _, _ in self.lay.nom_symbols]
+        args = self.ysyms + self.xsyms + self.nsyms + [T]
         self._sig = sp.lambdify(args, sx, modules="numpy", cse=True)
         self.nsig = len(sx)
         sigsyms = [s.symbol for s in problem.signals]
@@ -156,8 +157,14 @@ class Model:
             acc.extend(list(gravity(self.bodies.get(tr.body), self.ysyms[6 * o:6 * o + 3])))
         self._acc = sp.lambdify(self.ysyms, acc, modules="numpy", cse=True)
 
-    def signals(self, Y, x, t, R):
-        return _vectorized(self._sig, list(Y) + list(x) + [t], self.nsig, R)
+    def signals(self, Y, x, t, R, nominal=None, k: int = 0):
+        """Signals at the full states Y, x (runs along the last axis); tabulated
+        trajectories' nominal values from ``nominal`` (an engine Nominal) at boundary k."""
+        nom = []
+        for _, ti, q, c in self.lay.nom_symbols:
+            tr = self.lay.tables[ti]
+            nom.append(nominal.platforms[tr.name].boundary["rva".index(q), k, c])
+        return _vectorized(self._sig, list(Y) + list(x) + nom + [t], self.nsig, R)
 
     def h(self, mi, S, x, t, R):
         return _vectorized(self._meas[mi], list(S) + list(x) + [t], 1, R)[0]
@@ -314,7 +321,7 @@ def _check(prob: Problem, src, so: Path, runs: int, seed: int, progress) -> Filt
             _, mi, alpha2 = events[ev]
             m = prob.measurements[mi]
             if m.model is not None:
-                S = model.signals(Yt, xt, t1, R)
+                S = model.signals(Yt, xt, t1, R, nominal, k + 1)
                 z = model.h(mi, S, xt, t1, R)
             else:
                 idx = [i for i, _ in m.sensitivity]

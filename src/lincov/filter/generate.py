@@ -49,6 +49,7 @@ from lincov.model.problem import (
     FixedTrajectory,
     OrbiterTrajectory,
     Problem,
+    TabulatedTrajectory,
     state_symbol,
 )
 
@@ -151,6 +152,17 @@ class Layout:
                 self.full[gr.start + k] = 6 * o + k
                 self.full[gv.start + k] = 6 * o + 3 + k
         self.groups = groups
+        self.tables: list = []  # tabulated trajectories the signals read
+        self.nom_symbols: list = []  # (symbol, table number, quantity, component)
+
+    def nominal_symbol(self, tr, q: str, k: int) -> sp.Symbol:
+        if tr not in self.tables:
+            self.tables.append(tr)
+            ti = len(self.tables) - 1
+            for qq in "rva":
+                for kk in range(3):
+                    self.nom_symbols.append((sp.Symbol(f"nom.{tr.name}.{qq}[{kk}]", real=True), ti, qq, kk))
+        return sp.Symbol(f"nom.{tr.name}.{q}[{k}]", real=True)
 
     def signal_exprs(self) -> list[sp.Basic]:
         """Every signal of the Problem as an expression over Y, x and t."""
@@ -175,6 +187,21 @@ class Layout:
                     tr = p.trajectory(obj)
                 except KeyError:
                     raise CodegenError(f"signal of unknown object {obj!r}") from None
+                if isinstance(tr, TabulatedTrajectory) and tr.frame == "inertial":
+                    # nominal from the table plus the estimated error (r, v); a and S nominal
+                    body = bodies.get(tr.body) if tr.body else None
+                    out = {}
+                    for q in "rva":
+                        vec = sp.Matrix([self.nominal_symbol(tr, q, k) for k in range(3)])
+                        g = self.groups.get(f"{obj}.{q}")
+                        if q != "a" and g is not None and g.size == 3:
+                            vec = vec + sp.Matrix([state_symbol(g.start + k) for k in range(3)])
+                        out[q] = vec
+                    a_nom = sp.Matrix([self.nominal_symbol(tr, "a", k) for k in range(3)])
+                    r_nom = sp.Matrix([self.nominal_symbol(tr, "r", k) for k in range(3)])
+                    out["S"] = a_nom - gravity(body, r_nom)
+                    cache[obj] = out
+                    return out
                 if not isinstance(tr, FixedTrajectory):
                     raise Unsupported(
                         f"the filter does not yet support the {type(tr).__name__.replace('Trajectory', '').lower()} "
@@ -292,6 +319,10 @@ def generate(problem: Problem, platform: str | None = None, variance_scale: floa
     w(f"    return (k >= 0 && k < {len(nav)}) ? idx[k] : -1;")
     w("}")
     w("")
+    # --- tabulated nominals
+    lay.signal_exprs()  # registers the tables
+    for ti, tr in enumerate(lay.tables):
+        L.extend(_table_function(ti, tr))
     # --- signals
     w("/* nominal signals (platform r, v, a, S) at the estimate: orbiters from Y, beacons from their")
     w("   body-fixed position plus the estimated error, rotated with the body */")
@@ -299,6 +330,12 @@ def generate(problem: Problem, platform: str | None = None, variance_scale: floa
     w("{")
     w("    (void)t; (void)Y; (void)x;")
     sx = lay.signal_exprs()
+    for ti, tr in enumerate(lay.tables):
+        w(f"    double nom{ti}_r[3], nom{ti}_v[3], nom{ti}_a[3]; /* {c_comment(tr.name)} */")
+    for ti, tr in enumerate(lay.tables):
+        w(f"    table{ti}(t, nom{ti}_r, nom{ti}_v, nom{ti}_a);")
+    for sym, ti, q, k in lay.nom_symbols:
+        sig_em.base_symbols[sym] = f"nom{ti}_{q}[{k}]"
     if sx:
         L.extend(sig_em.block([f"s[{i}]" for i in range(len(sx))], sx, INDENT, "signals"))
     else:
@@ -507,17 +544,51 @@ def generate(problem: Problem, platform: str | None = None, variance_scale: floa
                         tuple(nav), platform)
 
 
+def _table_function(ti: int, tr) -> list[str]:
+    """r, v, a of a tabulated trajectory at t (SEMANTICS: r Hermite of (r, v), v Hermite of (v, a),
+    a linear, t clamped to the table)."""
+    K = len(tr.t)
+    def arr(name, a):
+        vals = ", ".join(c_float(float(v)) for v in a.reshape(-1))
+        return f"    static const double {name}[{a.size}] = {{{vals}}};"
+    return [
+        f"/* nominal of {c_comment(tr.name)} from its table ({c_comment(tr.source)}) */",
+        f"static void table{ti}(double t, double *r, double *v, double *a)",
+        "{",
+        arr("T", tr.t), arr("R", tr.r), arr("V", tr.v), arr("A", tr.a),
+        f"    int lo = 0, hi = {K - 1}, k, c;",
+        "    double h, s, s2, s3;",
+        f"    if (t < T[0]) t = T[0];",
+        f"    if (t > T[{K - 1}]) t = T[{K - 1}];",
+        "    while (hi - lo > 1) { const int mid = (lo + hi) / 2; if (T[mid] <= t) lo = mid; else hi = mid; }",
+        "    k = lo;",
+        "    h = T[k + 1] - T[k];",
+        "    s = (t - T[k]) / h; s2 = s * s; s3 = s2 * s;",
+        "    for (c = 0; c < 3; ++c) {",
+        "        const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0, h10 = s3 - 2.0 * s2 + s;",
+        "        const double h01 = -2.0 * s3 + 3.0 * s2, h11 = s3 - s2;",
+        "        r[c] = h00 * R[3 * k + c] + h10 * h * V[3 * k + c] + h01 * R[3 * k + 3 + c] + h11 * h * V[3 * k + 3 + c];",
+        "        v[c] = h00 * V[3 * k + c] + h10 * h * A[3 * k + c] + h01 * V[3 * k + 3 + c] + h11 * h * A[3 * k + 3 + c];",
+        "        a[c] = (1.0 - s) * A[3 * k + c] + s * A[3 * k + 3 + c];",
+        "    }",
+        "}",
+        "",
+    ]
+
+
 HELPERS = r"""#define NYS (NY > 0 ? NY : 1)
 
 /* C = A B (trans = 0) or A B' (trans = 1), N x N row-major */
 static void mul(double *C, const double *A, const double *B, int trans)
 {
     int i, j, l;
+    memset(C, 0, sizeof(double) * N * N);
     for (i = 0; i < N; ++i)
-        for (j = 0; j < N; ++j) {
-            double acc = 0.0;
-            for (l = 0; l < N; ++l) acc += A[i * N + l] * (trans ? B[j * N + l] : B[l * N + j]);
-            C[i * N + j] = acc;
+        for (l = 0; l < N; ++l) {
+            const double a = A[i * N + l];
+            if (a == 0.0) continue; /* F, Phi and the update's A are sparse */
+            if (trans) for (j = 0; j < N; ++j) C[i * N + j] += a * B[j * N + l];
+            else for (j = 0; j < N; ++j) C[i * N + j] += a * B[l * N + j];
         }
 }
 
