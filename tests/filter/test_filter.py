@@ -45,8 +45,35 @@ needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 
 pytestmark = needs_cc
 
 
+SHUTTLE = ROOT / "examples" / "shuttle"
+
+
 def _mission(name: str):
+    if name == "shuttle_short":
+        return _shuttle_short()
     return lincov.formulate(lincov.load(MISSIONS / f"{name}.yaml"))
+
+
+_SHORT: dict = {}
+
+
+def _shuttle_short():
+    """examples/shuttle cut to its first 20 s (100 steps of 0.2 s, 7 ranging links at 5 Hz,
+    a radio outage from 8 s to 12 s); the full mission is checked by hand (docs/FILTER.md)."""
+    if "p" not in _SHORT:
+        import tempfile
+
+        d = Path(tempfile.mkdtemp(prefix="lincov-shuttle-"))
+        shutil.copy(SHUTTLE / "atlantis.csv", d / "atlantis.csv")
+        text = (SHUTTLE / "mission.yaml").read_text()
+        for old, new in (("  end: 20 min", "  end: 20 s"), ("off: [[4.0 min, 5.2 min]]", "off: [[8 s, 12 s]]"),
+                         ("[0 s, 4 min, 5.2 min, end]", "[0 s, end]")):
+            assert old in text
+            text = text.replace(old, new)
+        (d / "mission.yaml").write_text(text)
+        _SHORT["p"] = lincov.formulate(lincov.load(d / "mission.yaml"))
+        shutil.rmtree(d, ignore_errors=True)
+    return _SHORT["p"]
 
 
 def _compiled(problem, tmp_path, **kw):
@@ -94,7 +121,7 @@ def test_linear_filter_covariance_is_the_engines(make, tmp_path):
     np.testing.assert_allclose(np.asarray(got), res.variance, rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", ["orbiter_beacon", "ground_tracked"])
+@pytest.mark.parametrize("name", ["orbiter_beacon", "ground_tracked", "shuttle_short"])
 def test_orbit_filter_on_the_nominal_has_the_engines_covariance(name, tmp_path):
     prob = stm_problem(_mission(name))
     _, f = _compiled(prob, tmp_path)
@@ -111,6 +138,8 @@ def test_orbit_filter_on_the_nominal_has_the_engines_covariance(name, tmp_path):
         if ok:
             by_time.setdefault(round(float(t), 6), []).append(index[f"{sensor}->{target}"])
     assert sum(len(v) for v in by_time.values()) > 10  # the filter does process measurements
+    if name == "shuttle_short":  # the outage: nothing taken from 8 s to 12 s
+        assert not any(8.0 <= t <= 12.0 for t in by_time)
     out = {round(float(t), 6): i for i, t in enumerate(res.time)}
     worst = 0.0
     for k, t in enumerate(times[1:], start=1):
@@ -126,7 +155,7 @@ def test_orbit_filter_on_the_nominal_has_the_engines_covariance(name, tmp_path):
 
 
 # ------------------------------------------------------------ the check
-@pytest.mark.parametrize("name", ["orbiter_beacon", "ground_tracked"])
+@pytest.mark.parametrize("name", ["orbiter_beacon", "ground_tracked", "shuttle_short"])
 def test_filter_check_passes_for_200_runs(name):
     fc = filter_check(_mission(name), runs=200, seed=11)
     assert fc.passed, fc.summary()
@@ -188,3 +217,22 @@ def test_cli_filter_check_table_and_plot(tmp_path):
                                  "-o", str(tmp_path)])
     assert r.exit_code == 0, r.output
     assert "mean NEES" in r.output and (tmp_path / "filter_check.png").stat().st_size > 0
+
+
+def test_cli_unsupported_platform_is_a_diagnostic_at_the_platform(tmp_path):
+    # a rover's table is body-fixed: not yet carried by the filter (docs/FILTER.md "What is left")
+    shutil.copy(ROOT / "tests" / "missions" / "good" / "rover.csv", tmp_path / "rover.csv")
+    text = (MISSIONS / "ground_tracked.yaml").read_text().replace("platforms:\n", (
+        "platforms:\n"
+        "  rover_1:\n"
+        "    type: rover\n"
+        "    body: earth\n"
+        "    trajectory: {file: rover.csv, columns: [t, x, y, z], frame: body_fixed}\n"), 1).replace(
+        "  station.r: 5 m", "  station.r: 5 m\n  rover_1.r: 1 m\n  rover_1.v: 0.01 m/s")
+    (tmp_path / "m.yaml").write_text(text)
+    r = CliRunner().invoke(cli, ["filter", str(tmp_path / "m.yaml"), "-o", str(tmp_path / "f"),
+                                 "--platform", "rover_1"])
+    assert r.exit_code == 1
+    line = [ln for ln in r.output.splitlines() if "error:" in ln][0]
+    assert line.startswith(f"{tmp_path / 'm.yaml'}:") and ":52:3: error:" in line and "rover_1" in line  # line of `rover_1:`
+    assert "Traceback" not in r.output

@@ -204,9 +204,8 @@ class Layout:
                     return out
                 if not isinstance(tr, FixedTrajectory):
                     raise Unsupported(
-                        f"the filter does not yet support the {type(tr).__name__.replace('Trajectory', '').lower()} "
-                        f"trajectory of {obj} (its nominal is a table the filter would have to carry); "
-                        "supported: orbiters, beacons", obj)
+                        f"the filter does not yet support {obj}'s body-fixed trajectory table (a rover); "
+                        "supported: orbiters, beacons and vehicles with inertial tables", obj)
                 body = bodies[tr.body]
                 rb = sp.Matrix([float(c) for c in tr.r_body])
                 g = self.groups.get(f"{obj}.r")
