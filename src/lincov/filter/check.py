@@ -422,7 +422,7 @@ def plot(fc: FilterCheck, path) -> Path:
     if len(fc.states) <= 16:
         a1.legend(fontsize=6, ncol=2)
     a2.plot(fc.time, fc.nees, "b-", label="mean NEES")
-    a2.plot(fc.time, fc.nees_band[:, 0], "k--", lw=1, label="99% chi-square band")
+    a2.plot(fc.time, fc.nees_band[:, 0], "k--", lw=1, label="chi-square band, 99% jointly (Bonferroni)")
     a2.plot(fc.time, fc.nees_band[:, 1], "k--", lw=1)
     a2.set_yscale("log")
     a2.set_xlabel("time (s)")
