@@ -20,7 +20,9 @@ What the filter does, and how it relates to the covariance run
   coupling from those entries); the covariance by the ``stm`` form of
   SEMANTICS with F and Q evaluated at the estimate at the stage times
   (midpoint: cubic Hermite of the estimate, as the nominal):
-  ``P <- Phi P Phi' + Qd``, symmetrized.
+  ``P <- Phi P Phi' + Qd``, symmetrized, Phi and Qd from the step's
+  fourth-order Magnus generator by scaling, Taylor series and doubling,
+  exactly as the engine computes them (dense here).
 * update: a scalar measurement z at time t bound to its target is processed
   with ``h(x_hat)`` (the sensor's measurement model evaluated at the
   estimate), the sensitivity b and the variance evaluated at the estimate,
@@ -434,8 +436,7 @@ def generate(problem: Problem, platform: str | None = None, variance_scale: floa
     w("    eval_F(tm, f->w.s, f->w.Fm); eval_Q(tm, f->w.s, f->w.Qm);")
     w("    signals(t1, f->Y, f->x, f->w.s);")
     w("    eval_F(t1, f->w.s, f->w.F1); eval_Q(t1, f->w.s, f->w.Q1);")
-    w("    transition(f, h);")
-    w("    discrete_noise(f, h);")
+    w("    discrete(f, h);")
     w("    /* P <- Phi P Phi' + Qd, symmetrized (SEMANTICS stm) */")
     w("    mul(f->w.A, f->w.Phi, f->P, 0);")
     w("    mul(f->w.B, f->w.A, f->w.Phi, 1);")
@@ -602,46 +603,75 @@ static void symmetrize(double *P)
         }
 }
 
-/* Phi: RK4 of Phi' = F Phi from I over the step (SEMANTICS stm) */
-static void transition(nav_filter *f, double h)
+/* largest absolute row sum (infinity norm) */
+static double norm_inf(const double *M)
 {
-    double *I = f->w.A, *K1 = f->w.K1, *K2 = f->w.K2, *K3 = f->w.K3, *K4 = f->w.K4, *X = f->w.B;
-    int i;
-    for (i = 0; i < N * N; ++i) I[i] = (i / N == i % N) ? 1.0 : 0.0;
-    memcpy(K1, f->w.F0, sizeof(double) * N * N);
-    for (i = 0; i < N * N; ++i) X[i] = I[i] + 0.5 * h * K1[i];
-    mul(K2, f->w.Fm, X, 0);
-    for (i = 0; i < N * N; ++i) X[i] = I[i] + 0.5 * h * K2[i];
-    mul(K3, f->w.Fm, X, 0);
-    for (i = 0; i < N * N; ++i) X[i] = I[i] + h * K3[i];
-    mul(K4, f->w.F1, X, 0);
-    for (i = 0; i < N * N; ++i) f->w.Phi[i] = I[i] + h / 6.0 * (K1[i] + 2.0 * K2[i] + 2.0 * K3[i] + K4[i]);
-}
-
-/* f(E) = F E + E F' + Q into D */
-static void lyapunov(nav_filter *f, const double *F, const double *Q, const double *E, double *D)
-{
+    double best = 0.0;
     int i, j;
-    mul(f->w.C, F, E, 0);
-    for (i = 0; i < N; ++i)
-        for (j = 0; j < N; ++j) D[i * N + j] = f->w.C[i * N + j] + f->w.C[j * N + i] + Q[i * N + j];
+    for (i = 0; i < N; ++i) {
+        double acc = 0.0;
+        for (j = 0; j < N; ++j) acc += fabs(M[i * N + j]);
+        if (acc > best) best = acc;
+    }
+    return best;
 }
 
-/* Qd: the rk4 Lyapunov step started from E = 0 (SEMANTICS stm) */
-static void discrete_noise(nav_filter *f, double h)
+/* Phi and Qd of one step (SEMANTICS stm): the fourth-order Magnus generator of the augmented system
+   [[F, Q], [0, -F']] from the stage values, Omega = h/6 (F0 + 4 Fm + F1) + h^2/12 (dF Fm - Fm dF),
+   S = h/6 (Q0 + 4 Qm + Q1) - h^2/12 (W + W'), W = Fm dQ - dF Qm; Phi = expm(Omega) and
+   Qd = int_0^1 expm(Omega s) S expm(Omega s)' ds (Van Loan) by scaling, Taylor series of degree 12
+   (Horner) and doubling, as the engine. */
+static void discrete(nav_filter *f, double h)
 {
-    double *K1 = f->w.K1, *K2 = f->w.K2, *K3 = f->w.K3, *K4 = f->w.K4, *X = f->w.B;
-    int i;
-    for (i = 0; i < N * N; ++i) X[i] = 0.0;
-    lyapunov(f, f->w.F0, f->w.Q0, X, K1);
-    for (i = 0; i < N * N; ++i) X[i] = 0.5 * h * K1[i];
-    lyapunov(f, f->w.Fm, f->w.Qm, X, K2);
-    for (i = 0; i < N * N; ++i) X[i] = 0.5 * h * K2[i];
-    lyapunov(f, f->w.Fm, f->w.Qm, X, K3);
-    for (i = 0; i < N * N; ++i) X[i] = h * K3[i];
-    lyapunov(f, f->w.F1, f->w.Q1, X, K4);
-    for (i = 0; i < N * N; ++i) f->w.Qd[i] = h / 6.0 * (K1[i] + 2.0 * K2[i] + 2.0 * K3[i] + K4[i]);
-    symmetrize(f->w.Qd);
+    double *Om = f->w.K1, *S = f->w.K2, *dF = f->w.K3, *X = f->w.K4;
+    double *A = f->w.A, *B = f->w.B, *C = f->w.C, *Phi = f->w.Phi, *T = f->w.Qd;
+    const double w6 = h / 6.0, c12 = h * h / 12.0;
+    double alpha, n4, n5, sc;
+    int i, k, s = 0;
+    for (i = 0; i < N * N; ++i) dF[i] = f->w.F1[i] - f->w.F0[i];
+    mul(A, dF, f->w.Fm, 0);
+    mul(B, f->w.Fm, dF, 0);
+    for (i = 0; i < N * N; ++i) Om[i] = w6 * (f->w.F0[i] + 4.0 * f->w.Fm[i] + f->w.F1[i]) + c12 * (A[i] - B[i]);
+    for (i = 0; i < N * N; ++i) X[i] = f->w.Q1[i] - f->w.Q0[i];
+    mul(A, f->w.Fm, X, 0);
+    mul(B, dF, f->w.Qm, 0);
+    for (i = 0; i < N * N; ++i) C[i] = A[i] - B[i];
+    for (i = 0; i < N * N; ++i)
+        S[i] = w6 * (f->w.Q0[i] + 4.0 * f->w.Qm[i] + f->w.Q1[i]) - c12 * (C[i] + C[(i % N) * N + i / N]);
+    /* alpha = max(||Omega^4||^(1/4), ||Omega^5||^(1/5)); s doublings with alpha / 2^s <= 1/8 */
+    mul(A, Om, Om, 0);
+    mul(B, A, A, 0);
+    mul(C, B, Om, 0);
+    n4 = norm_inf(B);
+    n5 = norm_inf(C);
+    alpha = pow(n4, 0.25);
+    if (pow(n5, 0.2) > alpha) alpha = pow(n5, 0.2);
+    if (alpha == alpha && alpha < 1e300)
+        while (alpha > 0.125 * ldexp(1.0, s)) ++s;
+    sc = ldexp(1.0, -s);
+    for (i = 0; i < N * N; ++i) { Om[i] *= sc; S[i] *= sc; }
+    /* Phi_0 = sum A^k / k! by Horner: P <- I + A P / k, k = 12 .. 1 */
+    for (i = 0; i < N * N; ++i) Phi[i] = (i / N == i % N) ? 1.0 : 0.0;
+    for (k = 12; k >= 1; --k) {
+        mul(C, Om, Phi, 0);
+        for (i = 0; i < N * N; ++i) Phi[i] = ((i / N == i % N) ? 1.0 : 0.0) + C[i] / k;
+    }
+    /* Qd_0 by Horner: T <- B + L(T) / (k + 1), L(X) = A X + X A' */
+    memcpy(T, S, sizeof(double) * N * N);
+    for (k = 12; k >= 1; --k) {
+        mul(C, Om, T, 0);
+        for (i = 0; i < N * N; ++i) X[i] = S[i] + (C[i] + C[(i % N) * N + i / N]) / (k + 1);
+        memcpy(T, X, sizeof(double) * N * N);
+    }
+    /* doublings: Qd <- Phi Qd Phi' + Qd (symmetrized), Phi <- Phi Phi */
+    for (k = 0; k < s; ++k) {
+        mul(A, Phi, T, 0);
+        mul(B, A, Phi, 1);
+        for (i = 0; i < N * N; ++i) T[i] += B[i];
+        symmetrize(T);
+        mul(A, Phi, Phi, 0);
+        memcpy(Phi, A, sizeof(double) * N * N);
+    }
 }
 
 /* state index -> index in Y of an orbiter's full state, or -1 */
