@@ -41,6 +41,7 @@ class _Group(click.Group):
         "montecarlo": ("lincov.analysis.cli_studies", "montecarlo_command"),
         "report": ("lincov.analysis.cli_studies", "report_command"),
         "studio": ("lincov.studio.command", "studio_command"),
+        "sweep": ("lincov.analysis.cli_sweep", "sweep_command"),
     }
 
     #: the first paragraph of each lazy command's help, so that `lincov --help`

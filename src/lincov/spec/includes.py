@@ -17,7 +17,7 @@ from pathlib import Path
 from lincov.spec.diagnostics import Report, got
 from lincov.spec.places import Places, library_root
 from lincov.spec.sections import INCLUDED, TOP
-from lincov.spec.source import YMap, YNode, YScalar, YSeq, read_yaml
+from lincov.spec.source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml
 from lincov.spec import values as V
 
 SECTIONS_FROM_INCLUDES = ("constants", "bodies", "sensors")
@@ -75,9 +75,10 @@ def is_file(path: Path) -> bool:
         return False
 
 
-def load_sources(path: Path, report: Report, places: Places | None = None) -> Sources:
+def load_sources(path: Path, report: Report, places: Places | None = None, text: str | None = None) -> Sources:
+    """The main file (``text`` in place of its content when given) and its includes."""
     places = places or Places.of(path)
-    main = read_yaml(path, report)
+    main = read_yaml(path, report) if text is None else parse_yaml(text, str(path), report)
     main_map = _lincov_file(main, report, "the mission file", TOP) if main is not None else None
     sources = Sources(main_map, path, places=places)
     seen: set[str] = {_key(path)}

@@ -29,12 +29,15 @@ from lincov.spec.simulation import build_simulation
 FORMAT_VERSION = 1
 
 
-def load(path: str | Path, allow_roots=()) -> Mission:
+def load(path: str | Path, allow_roots=(), text: str | None = None) -> Mission:
     """Load and validate a mission file; raise :class:`SpecError` listing every problem.
 
     The mission may read files (includes, trajectories) inside its own
     directory tree and the built-in library, and inside ``allow_roots``
-    (docs/SECURITY.md)."""
+    (docs/SECURITY.md).  ``text``, when given, is the mission's YAML in place
+    of the file's content (an edited copy, as ``lincov sweep`` makes): it is
+    read as if it were at ``path``, so its includes and trajectory files
+    resolve, and its diagnostics point, as the file's would."""
     path = Path(path)
     report = Report()
     try:
@@ -45,7 +48,7 @@ def load(path: str | Path, allow_roots=()) -> Mission:
         report.error(Span(str(path), 1, 1), f"a mission is a YAML file, not a directory {got(str(path))}", "give the mission file")
         report.raise_if_any()
     places = Places.of(path, allow_roots)
-    sources = load_sources(path, report, places)
+    sources = load_sources(path, report, places, text=text)
     top = sources.main
     if top is None:
         report.raise_if_any()
@@ -83,7 +86,7 @@ def load(path: str | Path, allow_roots=()) -> Mission:
         _check_update(ctx, simulation, top)
     report.raise_if_any()
     assert simulation is not None and initial is not None
-    data = path.read_bytes()
+    data = path.read_bytes() if text is None else text.encode("utf-8")
     return Mission(
         name=name or path.stem,
         description=description or "",
