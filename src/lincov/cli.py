@@ -11,7 +11,6 @@ import sys
 
 import click
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
@@ -260,11 +259,10 @@ def library() -> None:
 @click.option("-o", "--out", "out_dir", default="out", show_default=True, help="output directory")
 @click.option("--backend", type=click.Choice(["numpy", "c", "ada"]), default=None,
               help="numpy (reference), c or ada; default: c when a C compiler is found, else numpy")
-def run(mission: str, out_dir: str, backend: str | None) -> None:
+@click.option("--csv", "csv", is_flag=True, help="also write each plot output's time series as CSV, named after it")
+def run(mission: str, out_dir: str, backend: str | None, csv: bool = False) -> None:
     """Run MISSION: writes OUT/results.nc and the output forms, prints final 1-sigma."""
     from pathlib import Path
-
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     import lincov
     from lincov.engine import NumericalError
@@ -283,13 +281,11 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
     from lincov.codegen import BackendError, CodegenError
 
     console = _stdout()
-    title = escape(problem.name).replace("{", "{{").replace("}", "}}")  # markup and format text, shown as is
-    with Progress(TextColumn(f"[bold]{title}[/bold] ({backend})"), BarColumn(),
-                  TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(), TimeRemainingColumn(),
-                  console=Console(file=sys.stderr), transient=True) as bar:
-        task = bar.add_task("run", total=1.0)
+    from lincov.analysis.progress import DelayedProgress
+
+    with DelayedProgress(f"{problem.name} ({backend})") as bar:  # shown for runs longer than a second
         try:
-            result = lincov.run(problem, backend=backend, progress=lambda f: bar.update(task, completed=f))
+            result = lincov.run(problem, backend=backend, progress=bar)
         except NumericalError as exc:
             bar.stop()
             click.echo(f"lincov: numerical failure: {exc}", err=True)
@@ -329,9 +325,19 @@ def run(mission: str, out_dir: str, backend: str | None) -> None:
     except OutputsError as exc:  # every form that could be written was; say which could not
         written += list(getattr(exc, "written", []) or [])
         failed = list(getattr(exc, "failures", []) or [str(exc)])
+    if csv:
+        from lincov.analysis.outputs import write_csv
+
+        written += write_csv(problem, result, out)
     for text in covariance_tables(problem, result):
         console.print(text, highlight=False)
     console.print(_sigma_table(result, problem))
+    from lincov.analysis.run_summary import sensor_summary, summary_table
+
+    sensors = sensor_summary(problem, result)  # due, taken, off, gated out by which constraint
+    console.print(summary_table(sensors))
+    for w in filter(None, (r.warning() for r in sensors)):
+        click.echo(f"lincov: warning: {w}", err=True)
     manifest.finish(written, complete=not failed, reason="; ".join(failed))
     console.print("wrote " + ", ".join(str(p) for p in written) + f" ({manifest.path.name} lists them)")
     if failed:

@@ -8,7 +8,10 @@
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
+
+import numpy as np
 
 from lincov import expr as X
 from lincov.analysis.expressions import OutputError, evaluate, facts_for  # noqa: F401  (evaluate: re-exported)
@@ -45,6 +48,15 @@ def default_outputs(problem) -> tuple[PlotDef, ...]:
     return tuple(out)
 
 
+def keep_measurement_units(result, mission) -> None:
+    """Record each sensor's measurement units in the Result (axis labels of ``residual_sigma``)."""
+    import json
+
+    from lincov.analysis.units import MEASUREMENT_UNITS_ATTR, measurement_units
+
+    result.dataset.attrs[MEASUREMENT_UNITS_ATTR] = json.dumps(measurement_units(mission), sort_keys=True)
+
+
 def outputs_of(problem) -> tuple:
     return tuple(problem.outputs) if getattr(problem, "outputs", ()) else default_outputs(problem)
 
@@ -72,6 +84,8 @@ def write_outputs(problem, result, out_dir, mission=None) -> list[Path]:
     # the fullest facts (constants come from the mission) for this and a later save of the Result
     result.dataset.attrs[CONTEXT_ATTR] = (MissionFacts.from_mission(mission) if mission is not None
                                           else facts_for(result, problem)).to_json()
+    if mission is not None:  # residual sigma axes get their sensor's units
+        keep_measurement_units(result, mission)
     written: list[Path] = []
     used: set[str] = set()
 
@@ -110,17 +124,92 @@ class OutputsError(OutputError):
         return "\n".join(self.failures)
 
 
+def slug(text: str, limit: int = 60) -> str:
+    """A file name part from an expression or path: letters, digits, dots and
+    dashes kept, every other run of characters one ``_`` (``3 * sigma(sat.r,
+    frame=ric(sat))`` -> ``3_sigma_sat.r_frame_ric_sat``)."""
+    out = re.sub(r"[^A-Za-z0-9.\-]+", "_", str(text)).strip("_.")
+    return (out[:limit].rstrip("_.") or "output")
+
+
+def default_name(o) -> str:
+    """The file of an output that names none: after what it shows, not its position."""
+    if isinstance(o, PlotDef):
+        return f"{slug(o.y.text)}.png"
+    if isinstance(o, CovarianceView):
+        parts = [o.rows] + ([o.cols] if o.cols and o.cols != o.rows else [])
+        parts += [f for f in (o.frame, o.cols_frame) if f]
+        return "covariance_" + "_".join(slug(p, 40) for p in parts) + ".txt"
+    return "browse.csv"
+
+
 def _write_one(k, o, result, out_dir: Path, unique, written: list, problem=None) -> None:
     if isinstance(o, PlotDef):
-        name = unique(plot_path(o, ".", f"plot_{k}.png").name)
+        name = unique(plot_path(o, ".", default_name(o)).name)
         fig = plot(_with_file(o, name), result, out_dir, source=problem)
         written.append(fig.lincov_path)
     elif isinstance(o, CovarianceView):
-        name = unique(o.file or f"covariance_{k}.txt")
+        name = unique(o.file or default_name(o))
         written.append(write_text(inside(out_dir, name), covariance_view(o, result)))
     elif isinstance(o, BrowseView):
-        name = unique(o.file or f"browse_{k}.csv")
+        name = unique(o.file or default_name(o))
         written.append(browse(o, result, inside(out_dir, name)))
+
+
+def plot_series(o, result, problem=None) -> tuple[list[str], np.ndarray]:
+    """(header, rows) of a plot output's time series: t, its x (unless x is t)
+    and every component of y, each header the expression (and its component)
+    with its units."""
+    from lincov.analysis.plots import component_names
+    from lincov.analysis.units import label, units_of
+
+    facts = facts_for(result, problem)
+    src = problem if problem is not None and hasattr(problem, "P0") else facts
+    cols, header = [np.asarray(result.time, dtype=float)], ["t (s)"]
+    for which, e in (("x", o.x), ("y", o.y)):
+        text = e.text if hasattr(e, "text") else str(e)
+        if which == "x" and text.strip() == "t":
+            continue
+        tree = e.tree if hasattr(e, "tree") else X.parse(text)
+        values = np.asarray(evaluate(e, result, src), dtype=float)
+        u = label(units_of(tree, result, facts.constant_units))
+        unit = f" ({u})" if u else ""
+        if values.ndim == 1:
+            cols.append(values)
+            header.append(f"{text}{unit}")
+        else:
+            names = component_names(tree)
+            for c in range(values.shape[1]):
+                cols.append(values[:, c])
+                header.append(f"{text} [{names[c]}]{unit}")
+    return header, np.column_stack(cols)
+
+
+def write_csv(problem, result, out_dir) -> list[Path]:
+    """``lincov run --csv``: one CSV per plot output, named after it (its
+    plot file's name with ``.csv``): the time series of its x and y."""
+    import csv
+    import io
+
+    out_dir = Path(out_dir)
+    written, used = [], set()
+    for o in outputs_of(problem):
+        if not isinstance(o, PlotDef):
+            continue
+        name = Path(o.file or default_name(o)).with_suffix(".csv").name
+        stem, k = name[:-4], 2
+        while name in used:
+            name = f"{stem}_{k}.csv"
+            k += 1
+        used.add(name)
+        header, rows = plot_series(o, result, problem)
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(header)
+        for row in rows:
+            w.writerow(["" if np.isnan(v) else repr(float(v)) for v in row])
+        written.append(write_text(inside(out_dir, name), buf.getvalue()))
+    return written
 
 
 def _with_file(o: PlotDef, name: str) -> PlotDef:

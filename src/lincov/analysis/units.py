@@ -95,6 +95,9 @@ def units_of(tree, result=None, constant_units: dict | None = None):
             return a / b
         if isinstance(n, X.Call):
             f = n.func
+            if f == "residual_sigma" and n.args and result is not None:
+                text = measurement_units_of(result).get(_path(n.args[0]) or "")
+                return None if text is None else _unit(text)
             if f in ("sigma", "var") and n.args and result is not None:
                 path = _path(n.args[0])
                 su = state_units(result, path) if path else None
@@ -123,6 +126,46 @@ def units_of(tree, result=None, constant_units: dict | None = None):
         return walk(tree)
     except Exception:  # a label is a courtesy: never fail a plot for it
         return None
+
+
+#: Result attribute: the units of each sensor's measurement (JSON ``{"sat.fix": "meter"}``)
+MEASUREMENT_UNITS_ATTR = "lincov_measurement_units"
+
+
+def measurement_units(mission) -> dict[str, str]:
+    """The units of each sensor manifestation's measurement (``platform.sensor``):
+    of its ``measurement`` expression (support values, error terms, parameters
+    and constants with their units), else the square root of its variance's.
+    A sensor whose units cannot be told is left out (labels are a courtesy)."""
+    consts = {c.name: str(c.units) for c in mission.constants.values()}
+    out = {}
+    for p in mission.platforms.values():
+        for m in p.sensors.values():
+            sd = mission.sensors.get(m.sensor)
+            if sd is None:
+                continue
+            names = {**consts, **{k: v.units for k, v in sd.parameters.items()},
+                     **{k: v.units for k, v in sd.error_terms.items()}}
+            for k, e in sd.support.items():
+                u = units_of(getattr(e, "tree", None), None, names)
+                if u is not None:
+                    names[k] = str(u)
+            u = units_of(getattr(sd.measurement, "tree", None), None, names) if sd.measurement is not None else None
+            if u is None and sd.variance is not None:
+                v = units_of(getattr(sd.variance, "tree", None), None, names)
+                u = None if v is None else v ** 0.5
+            if u is not None:
+                out[f"{p.name}.{m.name}"] = str(u)
+    return out
+
+
+def measurement_units_of(result) -> dict[str, str]:
+    import json
+
+    try:
+        return dict(json.loads(result.dataset.attrs.get(MEASUREMENT_UNITS_ATTR, "{}")))
+    except (AttributeError, ValueError, TypeError):
+        return {}
 
 
 def _dim_unit(dim: str) -> str:

@@ -286,7 +286,7 @@ class FrameDef:
 class PlotDef:
     x: Expr
     y: Expr
-    file: str
+    file: str  # "" when not given: lincov run names it after its y expression
     title: str | None
     x_label: str | None
     y_label: str | None

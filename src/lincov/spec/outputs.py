@@ -197,7 +197,7 @@ def build_outputs(ctx: Context, node: YNode | None, measurements=()) -> list[Out
             texts["file"] = output_file(ctx, pm.get("file"), "plot file")
             if None in exprs or len(exprs) != 2:
                 continue
-            out.append(PlotDef(exprs[0], exprs[1], texts["file"] or f"plot_{k + 1}.png", texts["title"], texts["x_label"], texts["y_label"], pm.span))
+            out.append(PlotDef(exprs[0], exprs[1], texts["file"] or "", texts["title"], texts["x_label"], texts["y_label"], pm.span))
         elif "covariance" in m.keys():
             cm = V.mapping(m.get("covariance"), r, "covariance output", COVARIANCE_VIEW)
             if cm is None:
