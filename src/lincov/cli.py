@@ -318,6 +318,9 @@ def run(mission: str, out_dir: str, backend: str | None, csv: bool = False) -> N
     clean_stale(out)
     manifest = RunManifest(out, mission=m.name, backend=backend)
     manifest.begin()  # the directory is incomplete until finish() below
+    from lincov.analysis.outputs import keep_measurement_units
+
+    keep_measurement_units(result, m)  # residual sigma axes of a later lincov plot get units
     written = [result.to_netcdf(out / "results.nc")]
     failed = []
     try:

@@ -213,9 +213,9 @@ def test_write_outputs_from_an_engine_run(tmp_path):
     problem = C.engine_problem(outputs)
     result = run(problem)
     files = write_outputs(problem, result, tmp_path / "out")
-    assert [f.name for f in files] == ["pos.png", "res.svg", "covariance_3.txt", "browse_4.csv"]
+    assert [f.name for f in files] == ["pos.png", "res.svg", "covariance_sat1.r_sat1.v_ric_sat1.txt", "browse.csv"]  # named after what they show (issue 15)
     assert all(f.exists() and f.stat().st_size > 0 for f in files)
-    assert (tmp_path / "out" / "covariance_3.txt").read_text() == covariance_tables(problem, result)[0]
+    assert (tmp_path / "out" / "covariance_sat1.r_sat1.v_ric_sat1.txt").read_text() == covariance_tables(problem, result)[0]
     # the engine's own final matrix is what browse wrote
     np.testing.assert_array_equal(read_browse(files[3])[1200.0][1], result.covariance(at=1200.0))
     # the saved file alone serves the same expression (the facts went in with write_outputs)

@@ -42,10 +42,10 @@ def test_the_mission_checks_clean(run):
 def test_every_output_form_is_written(run):
     _, _, _, files, out = run
     assert [f.name for f in files] == ["sat1_position.png", "altitude.svg", "clock.png", "station.png",
-                                       "residual.png", "covariance_6.txt", "browse_7.csv"]
+                                       "residual.png", "covariance_sat1.r_sat1.v_ric_sat1_los.txt", "browse.csv"]
     assert (out / "sat1_position.png").read_bytes()[:4] == b"\x89PNG"
     assert (out / "altitude.svg").read_text().lstrip().startswith("<?xml")
-    table = (out / "covariance_6.txt").read_text()
+    table = (out / "covariance_sat1.r_sat1.v_ric_sat1_los.txt").read_text()
     assert table.count("covariance of sat1.r (ric(sat1), m) with sat1.v (los, m/s)") == 3
     assert "sat1.r[R]" in table and "sat1.v[x]" in table
 

@@ -251,9 +251,21 @@ def share_table(b: Budget, paths: list[str], at: int = -1, top: int | None = Non
     return header, rows
 
 
+def rank_sources(part: np.ndarray) -> np.ndarray:
+    """Source indices, largest first, by their peak share of the total over
+    the whole run (``part``: (S, T) variance parts): a source that dominates
+    early and fades by the end ranks by its peak, not by its final share."""
+    part = np.maximum(np.asarray(part, dtype=float), 0.0)
+    total = part.sum(axis=0)
+    share = np.divide(part, total, out=np.zeros_like(part), where=total > 0)
+    peak = share.max(axis=1) if share.size else np.zeros(part.shape[0])
+    return np.lexsort((-part[:, -1] if part.size else peak, -peak))  # ties: the final part
+
+
 def stacked_plot(b: Budget, paths: list[str], path=None, top: int = 7):
     """Stacked areas of each source's part of the summed variance of each path
-    over time (the ``top`` largest at the end, the rest as "other"), with the
+    over time (the ``top`` largest over the whole run, :func:`rank_sources`;
+    the rest as "other"), with the
     full run's variance on top as a line.  Returns the Figure (written when
     ``path`` is given)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -267,7 +279,7 @@ def stacked_plot(b: Budget, paths: list[str], path=None, top: int = 7):
     t = b.time / 60.0 if minutes else b.time
     for ax, p in zip(axes, paths):
         part = np.maximum(b.part(p), 0.0)  # (S, T); parts are PSD, rounding aside
-        order = np.argsort(-part[:, -1])
+        order = rank_sources(part)
         keep, rest = order[:top], order[top:]
         layers = [part[s] for s in keep]
         labels = [b.sources[s] for s in keep]
