@@ -101,7 +101,11 @@ def test_the_progress_bar_shows_only_after_a_second():
         bar(0.6)
         assert bar.shown
         bar.bar.refresh()
-    text = buf.getvalue()
+        text = buf.getvalue()
+        bar.stop()  # before a message: the bar is gone, later calls show nothing
+        assert not bar.shown
+        bar(0.9)
+        assert not bar.shown
     assert "mission [x]" in text and "60%" in text  # shown as written, no markup read
 
 

@@ -90,3 +90,14 @@ def test_sweep_file_on_the_command_line(tmp_path):
     assert r.exit_code == 0, r.output
     rows = list(csv.reader((tmp_path / "out" / "summary.csv").open()))
     assert [row[1] for row in rows[1:]] == ["1 m", "10 m", "100 m"]
+
+
+def test_bad_metrics_are_reported_once_or_before_running(tmp_path):
+    r = sweep(MISSION, "--set", f"{SIG}=1 m", "--metric", "max(3*sigma(sat.r)", "-o", tmp_path / "a")
+    assert r.exit_code == 1 and "--metric 'max(3*sigma(sat.r)'" in r.stderr
+    assert not (tmp_path / "a" / "cases").exists()  # nothing ran
+    r = sweep(MISSION, "--set", f"{SIG}=1 m,2 m,3 m", "--metric", "sigma(sat.w)", "--metric", "sigma(sat.r)[0]",
+              "-o", tmp_path / "b")
+    assert r.exit_code == 1 and r.stderr.count("--metric 'sigma(sat.w)'") == 1 and "sat.w" in r.stderr
+    rows = list(csv.reader((tmp_path / "b" / "summary.csv").open()))
+    assert rows[0][-1] == "sigma(sat.r)[0]" and all(row[-1] for row in rows[1:])  # the good metric is there

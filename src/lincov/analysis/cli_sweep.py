@@ -60,6 +60,11 @@ def sweep_command(mission, sets, grid, sweep_file, metrics, backend, scheduler, 
         if not Path(sw.mission).is_file():
             raise SweepError([f"lincov: no mission file {sw.mission}"])
         sw.cases()  # a zip of unequal lengths, a repeated path: before anything runs
+        from lincov.analysis.sweep import check_syntax
+
+        bad = check_syntax(sw.metrics)
+        if bad:
+            raise SweepError(bad)
         from lincov.studies.sweep import check_paths
 
         check_paths(Path(sw.mission), sw.parameters)

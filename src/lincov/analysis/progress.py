@@ -38,13 +38,20 @@ class DelayedProgress:
         if self.bar is not None:
             self.bar.update(self.task, completed=self.fraction)
 
+
     @property
     def shown(self) -> bool:
         return self.bar is not None
+
+    def stop(self) -> None:
+        """Take the bar off the terminal (before a message); calls after it show nothing."""
+        if self.bar is not None:
+            self.bar.stop()
+        self.delay = float("inf")
+        self.bar = None
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc) -> None:
-        if self.bar is not None:
-            self.bar.stop()
+        self.stop()

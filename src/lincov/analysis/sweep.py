@@ -57,12 +57,14 @@ def metric(text: str, result, source=None) -> list[tuple[str, float]]:
     return [(text, float(fn(finite)))]
 
 
-def check_metrics(metrics: list[str], result, source=None) -> list[str]:
-    """Problems of the metrics on one Result (a bad expression, an unknown state)."""
+def check_syntax(metrics: list[str]) -> list[str]:
+    """Metrics that do not parse (before any case runs); names are checked on the results."""
+    from lincov.analysis.expressions import _text_and_tree
+
     out = []
     for m in metrics:
         try:
-            metric(m, result, source)
+            _text_and_tree(_outer(m)[1])
         except OutputError as exc:
             out.append(f"--metric {m!r}: {exc}")
     return out
@@ -86,15 +88,19 @@ def summary(parameters, outcomes, metrics: list[str]):
     data["status"] = (("case",), np.asarray([o.status for o in outcomes], dtype=object))
     columns: dict[str, list[float]] = {}
     problems: list[str] = []
+    bad: set[str] = set()
     for row, o in enumerate(outcomes):
         if not o.ok:
             continue
         result = open_results(o.path)
         for m in metrics:
+            if m in bad:
+                continue
             try:
                 pairs = metric(m, result)
-            except OutputError as exc:
-                problems.append(f"case {o.case.id}: --metric {m!r}: {exc}")
+            except OutputError as exc:  # reported once (from the first case), not once per case
+                problems.append(f"--metric {m!r}: {exc} (case {o.case.id})")
+                bad.add(m)
                 continue
             for name, value in pairs:
                 columns.setdefault(name, [math.nan] * len(outcomes))[row] = value
