@@ -160,7 +160,8 @@ def test_a_local_worker_killed_mid_sweep_loses_no_case(tmp_path):
 
     outcomes = run_sweep(sw, out, on_outcome=kill_one, workers=2)
     assert killed
-    assert [o.status for o in outcomes] == ["ok"] * 8
+    # a case whose worker died after renaming its file into place is found done by its rerun: 'skipped'
+    assert all(o.status in ("ok", "skipped") for o in outcomes) and len(outcomes) == 8
     assert sorted(p.name for p in (out / "cases").iterdir() if p.suffix == ".nc") == [f"{k:04d}.nc" for k in range(8)]
 
 
@@ -188,7 +189,7 @@ def test_a_hundred_cases_on_a_local_cluster_with_a_worker_killed(tmp_path):
         after = set(client.run(os.getpid).values())
     assert next(iter(pids.values())) not in after  # the worker really died (its nanny started another)
     assert len(seen) == 100 and len(set(seen)) == 100  # each case reported once
-    assert [o.status for o in outcomes] == ["ok"] * 100
+    assert all(o.status in ("ok", "skipped") for o in outcomes) and len(outcomes) == 100
     files = sorted(p.name for p in (out / "cases").iterdir() if p.suffix == ".nc")
     assert files == [f"{k:04d}.nc" for k in range(100)]
     assert not [p for p in (out / "cases").iterdir() if p.name.startswith(".")]  # no temporaries left
