@@ -51,6 +51,7 @@ class _Group(click.Group):
         "montecarlo": "Monte Carlo validation of MISSION's covariance: sample against predicted variance.",
         "report": "One self-contained HTML report of a mission (run here) or of a results file.",
         "studio": "The studio: edit, check and run a mission in the browser (127.0.0.1 only).",
+        "sweep": "Run MISSION once per case of a parameter sweep; a summary table and plots of the metrics.",
     }
 
     def list_commands(self, ctx: click.Context) -> list[str]:
