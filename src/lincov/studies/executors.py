@@ -15,6 +15,16 @@ from concurrent.futures import ProcessPoolExecutor
 MAX_LOCAL_WORKERS = 2
 
 
+def _context():
+    """Worker processes start from a fork server, not by forking this process:
+    a fork copies its threads' locks (a JVM, an event loop, a Dask client of
+    the same process) in whatever state they are, and a child can then wait
+    forever.  The fork server is a clean single-threaded process."""
+    import multiprocessing
+
+    return multiprocessing.get_context("forkserver")
+
+
 def executor(scheduler: str | None = None, workers: int | None = None):
     """A ProcessPoolExecutor of ``workers`` processes (default: at most
     MAX_LOCAL_WORKERS) when ``scheduler`` is None, else a
@@ -22,7 +32,7 @@ def executor(scheduler: str | None = None, workers: int | None = None):
     Use it as a context manager (both close on exit)."""
     if scheduler is None:
         n = workers or max(1, min(MAX_LOCAL_WORKERS, os.cpu_count() or 1))
-        return ProcessPoolExecutor(max_workers=n)
+        return ProcessPoolExecutor(max_workers=n, mp_context=_context())
     try:
         from distributed import Client
     except ImportError as exc:  # the optional 'studies' extra
@@ -30,7 +40,7 @@ def executor(scheduler: str | None = None, workers: int | None = None):
     return Client(scheduler, timeout="20s")
 
 
-#: what ``spread`` gave the worker processes it started (inherited when they fork)
+#: what ``spread`` gave the worker processes it started (sent once to each by its initializer)
 _SHARED: object = None
 
 
@@ -59,7 +69,7 @@ def spread(fn: Callable, args: Iterable[Sequence], scheduler: str | None = None,
     if own and scheduler is None and shared is not None:
         # local processes: hand ``shared`` over once per worker, not once per call
         n = max(1, min(MAX_LOCAL_WORKERS, os.cpu_count() or 1, len(args)))
-        with ProcessPoolExecutor(max_workers=n, initializer=_install, initargs=(shared,)) as ex:
+        with ProcessPoolExecutor(max_workers=n, initializer=_install, initargs=(shared,), mp_context=_context()) as ex:
             futures = [ex.submit(_call_shared, fn, *a) for a in args]
             return [f.result() for f in futures]
     ex = executor(scheduler) if own else executor_
