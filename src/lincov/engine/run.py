@@ -3,8 +3,8 @@
 Initialization: E = (P0 + P0')/2, nominal trajectories on the whole grid,
 constant F and Q blocks set once, the measurement plan.  Then, for every
 step k: propagate E from t_k to t_{k+1} (``rk4`` or ``stm``), process the
-measurements due at t_{k+1} one scalar update at a time in the Problem's
-order, and, at output times, store the variances and check the covariance.
+measurements due at t_{k+1} as sequential scalar updates in the Problem's
+order (deferred and applied in blocks, SEMANTICS "Blocked updates"), and, at output times, store the variances and check the covariance.
 
 Time-varying F/Q entries, sensitivities, variances and constraints are
 evaluated ahead for a chunk of steps at a time (vectorised), so the loop
@@ -35,7 +35,7 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
     sim = problem.simulation
     n = problem.n
     st = Stepper(problem)
-    times, N, nominal, update = st.times, st.N, st.nominal, st.update
+    times, N, nominal, update = st.times, st.N, st.nominal, st.blocked
     names = [s.path for s in problem.states]
     check = PSDCheck(n, problem.groups, names)
 
@@ -74,11 +74,13 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
             st.step(E, times[k + 1] - times[k], *stages)
             if evs:
                 t = float(times[k + 1])
+                # the time's sequential updates, deferred and applied in blocks (SEMANTICS "Blocked updates")
+                s2 = iter(update.apply(E, [(ev.idx, ev.b, ev.alpha2) for ev in evs if ev.taken]))
                 for ev in evs:
                     if ev.taken:
                         if not ev.alpha2 > 0.0:
                             noiseless.setdefault(ev.meas, t)
-                        rs = residual_sigma(update(E, ev.idx, ev.b, ev.alpha2))
+                        rs = residual_sigma(next(s2))
                     else:
                         rs = math.nan
                     log_t.append(t)

@@ -20,7 +20,7 @@ from lincov.engine.expressions import Compiler
 from lincov.engine.nominal import Nominal
 from lincov.engine.propagation import Propagator
 from lincov.engine.schedule import MeasurementPlan, output_boundaries
-from lincov.engine.updates import ScalarUpdate
+from lincov.engine.updates import BlockedUpdate, ScalarUpdate
 from lincov.model.problem import Problem
 
 #: steps evaluated ahead at a time
@@ -46,6 +46,8 @@ class Stepper:
             raise ValueError(f"unknown integrator {sim.integrator!r}; expected rk4 or stm")
         self.plan = MeasurementPlan(problem, self.times, self.compiler)
         self.update = ScalarUpdate(self.n, sim.update, sim.underweighting, problem.consider)
+        #: the same updates deferred and applied in blocks (the run's; flush after a time's last update)
+        self.blocked = BlockedUpdate(self.n, sim.update, sim.underweighting, problem.consider)
         self.out_k = output_boundaries(self.times, sim.output_every)
         self.is_out = np.zeros(self.N + 1, dtype=bool)
         self.is_out[self.out_k] = True

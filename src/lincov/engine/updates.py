@@ -27,12 +27,25 @@ bitwise no-op and is skipped.
 
 If ``k <= 0`` (a zero-variance measurement of a perfectly known quantity)
 the update is skipped: U = 0 then, so every form leaves E unchanged.
+
+:class:`BlockedUpdate` is the same algorithm with the updates of one time
+deferred (docs/SEMANTICS.md "Blocked updates"): every form's change of E is
+a symmetric term in U and w_hat, ``c U U'`` (rank one) without consider
+states and ``Y Z' + Z Y'`` (rank two) with them, so with E_0 fixed
+``U_j = E_{j-1} b_j = E_0 b_j + sum_{i<j} (term_i) b_j``, and a block of k
+updates is applied at once as one rank-k (rank-2k) product.  The sequential
+:class:`ScalarUpdate` is its reference (tests/engine/test_blocked_updates.py).
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+from lincov.model.blocking import update_block_size
+
+#: a block ends once the product of its updates' k / alpha2 exceeds this (SEMANTICS "Blocked updates")
+SHRINK_LIMIT = 100.0
 
 FORMS = ("optimal", "joseph", "shepperd", "reduced")
 
@@ -41,13 +54,8 @@ class ScalarUpdate:
     """A scalar update of one form, with preallocated work arrays."""
 
     def __init__(self, n: int, form: str, beta: float = 0.0, consider: np.ndarray | None = None):
-        if form not in FORMS:
-            raise ValueError(f"unknown update form {form!r}; expected one of {', '.join(FORMS)}")
+        self._validate(n, form, beta, consider)
         consider = np.zeros(n, dtype=bool) if consider is None else np.asarray(consider, dtype=bool)
-        if form == "optimal" and (consider.any() or beta != 0.0):
-            raise ValueError("the optimal update is valid only without consider states and underweighting; use joseph or shepperd")
-        if form == "reduced" and consider.any():
-            raise ValueError("the reduced update is valid only without consider states (thesis 2.5.2); use shepperd")
         self.n = n
         self.form = form
         self.beta = float(beta)
@@ -56,6 +64,16 @@ class ScalarUpdate:
         self.buf = np.empty((n, n))
         self.buf2 = np.empty((n, n))
         self._apply = getattr(self, "_" + form)
+
+    @staticmethod
+    def _validate(n: int, form: str, beta: float, consider) -> None:
+        if form not in FORMS:
+            raise ValueError(f"unknown update form {form!r}; expected one of {', '.join(FORMS)}")
+        consider = np.zeros(n, dtype=bool) if consider is None else np.asarray(consider, dtype=bool)
+        if form == "optimal" and (consider.any() or beta != 0.0):
+            raise ValueError("the optimal update is valid only without consider states and underweighting; use joseph or shepperd")
+        if form == "reduced" and consider.any():
+            raise ValueError("the reduced update is valid only without consider states (thesis 2.5.2); use shepperd")
 
     def __call__(self, E: np.ndarray, idx, b: np.ndarray, alpha2: float) -> float:
         """Update E in place with one scalar measurement; returns s2 = b' E b (before the update)."""
@@ -67,6 +85,13 @@ class ScalarUpdate:
         if k > 0.0:
             self._apply(E, idx, b, U, s2, alpha2, k)
         return s2
+
+    def apply(self, E: np.ndarray, updates: list) -> list[float]:
+        """The updates ``[(idx, b, alpha2), ...]`` one after the other; returns each one's s2."""
+        return [self(E, idx, b, a2) for idx, b, a2 in updates]
+
+    def flush(self, E: np.ndarray) -> None:
+        """Nothing is deferred (the interface of :class:`BlockedUpdate`)."""
 
     def _w_hat(self, U, s2, alpha2):
         # w_hat = U / ((1 + beta_uw) sigma_residual^2 + alpha_meas^2), zero on consider states (thesis 2.3.2)
@@ -118,6 +143,245 @@ class ScalarUpdate:
         # E_new = E + [(k / ((1 + beta_uw) s2 + alpha2) - 1)^2 - 1] (1/k) U U'   (thesis 2.5.2)
         c = ((k / ((1.0 + self.beta) * s2 + alpha2) - 1.0) ** 2 - 1.0) / k
         self._sym_rank1(E, U, c)
+
+
+def rank_one_coefficient(form: str, beta: float, s2: float, alpha2: float, k: float) -> float:
+    """c with ``E_new = E + c U U'`` for ``form`` without consider states (SEMANTICS "Scalar update",
+    each form's own expression with ``w = U / k`` and ``w_hat = U / kh``, ``kh = (1 + beta) s2 + alpha2``)."""
+    if form == "optimal":
+        return -1.0 / k  # E - w U'
+    kh = (1.0 + beta) * s2 + alpha2
+    if form == "reduced":
+        return ((k / kh - 1.0) ** 2 - 1.0) / k
+    if form == "joseph":
+        return (k / kh - 2.0) / kh  # -w_hat U' - U w_hat' + k w_hat w_hat'
+    d = 1.0 / kh - 1.0 / k  # shepperd: -k w w' + k (w_hat - w)(w_hat - w)'
+    return -1.0 / k + k * d * d
+
+
+class BlockedUpdate:
+    """The sequential scalar updates of one time, deferred and applied in blocks (SEMANTICS "Blocked updates").
+
+    ``update(E, idx, b, alpha2)`` returns s2 = b' E_{j-1} b as the sequential
+    form does, leaving E itself untouched until the block is full or
+    :meth:`flush` is called (after the last update of a time, before E is
+    read).  Two parts:
+
+    * U_j = E_{j-1} b_j from the block's start E_0: ``g_j = E_0 b_j`` plus
+      the earlier updates' changes times b_j.  Every form's change is
+      ``c U U'`` without consider states and ``Y Z' + Z Y'`` with them
+      (``Y = w_hat``, ``Z = -U + (k/2) w_hat``: ``E - w_hat U' - U w_hat' +
+      k w_hat w_hat'``), cheap to apply to a sparse b.
+    * the block, as the product of its k Joseph steps (every form equals
+      Joseph's with w_hat): ``A_k ... A_1 = I - V B'`` with
+      ``A_j = I - w_hat_j b_j'``, ``V = W (I + tril(B'W, -1))^-1``, so
+      ``E_k = E_0 - V G' - G V' + V (B'G + diag(alpha2)) V'`` (``G = E_0 B``),
+      one rank-2k symmetric update ``E += T + T'``, ``T = V H'``.  Being
+      Joseph's form of exact E_0, G and B'G, it is first-order insensitive to
+      rounding in the gains (the sequential form's stability; a plain sum of
+      the ``c U U'`` terms is not, and loses digits when precise measurements
+      meet at one time)."""
+
+    def __init__(self, n: int, form: str, beta: float = 0.0, consider: np.ndarray | None = None,
+                 block: int | None = None):
+        ScalarUpdate._validate(n, form, beta, consider)
+        consider = np.zeros(n, dtype=bool) if consider is None else np.asarray(consider, dtype=bool)
+        self.n = n
+        self.form = form
+        self.beta = float(beta)
+        self.block = int(block) if block is not None else update_block_size(n)
+        if self.block < 1:
+            raise ValueError("the block size must be >= 1")
+        K = self.block
+        self.mask = None if not consider.any() else (~consider).astype(float)
+        self.G = np.empty((K, n))  # g_j = E_0 b_j
+        self.W = np.empty((K, n))  # w_hat_j
+        self.B = np.zeros((K, n))  # b_j, dense
+        self.X = np.empty((K, n))  # U_j (rank one) or Z_j (rank two)
+        self.c = np.empty(K)  # c_j (rank one)
+        self.a = np.empty(K)  # alpha2_j
+        self.idx: list = [None] * K
+        self.p = 0
+        self._cols: dict = {}  # index -> its columns (slices and the plan's index arrays)
+        self.shrink = 1.0  # the product of k / alpha2 over the block (how far it has shrunk E)
+
+    def __call__(self, E: np.ndarray, idx, b: np.ndarray, alpha2: float) -> float:
+        p, X, W = self.p, self.X, self.W
+        g = self.G[p]
+        np.matmul(b, E[idx], out=g)  # E_0 b (b non-zero only at idx, E symmetric)
+        if p:
+            if self.mask is None:
+                v = X[:p, idx] @ b
+                v *= self.c[:p]
+                U = g + v @ X[:p]
+            else:
+                U = g + (X[:p, idx] @ b) @ W[:p]
+                U += (W[:p, idx] @ b) @ X[:p]
+        else:
+            U = g.copy()
+        s2 = float(b @ U[idx])
+        k = s2 + alpha2
+        if not k > 0.0:
+            return s2  # U = 0: every form leaves E unchanged
+        w_hat = W[p]
+        np.multiply(U, 1.0 / ((1.0 + self.beta) * s2 + alpha2), out=w_hat)
+        if self.mask is None:
+            X[p] = U
+            self.c[p] = rank_one_coefficient(self.form, self.beta, s2, alpha2, k)
+        else:
+            w_hat *= self.mask
+            np.multiply(w_hat, 0.5 * k, out=X[p])
+            X[p] -= U
+        self.B[p, idx] = b
+        self.idx[p] = idx
+        self.a[p] = alpha2
+        self.p = p + 1
+        self.shrink *= k / alpha2 if alpha2 > 0.0 else math.inf
+        if self.p == self.block or self.shrink > SHRINK_LIMIT:
+            self.flush(E)
+        return s2
+
+    def apply(self, E: np.ndarray, updates: list) -> list[float]:
+        """The updates ``[(idx, b, alpha2), ...]`` of one time, in order, applied to E (in place) in
+        blocks; returns each one's s2.  The same as calling this object on each, then :meth:`flush`;
+        without consider states every U_j lies in the span of the block's ``g_i = E_0 b_i``
+        (``U = R G``), so the recursion for U_j runs on k x k coefficients: with S = B' E_0 B,
+        ``R[j] = e_j + sum_{i<j} c_i (R[i] S[:, j]) R[i]`` and ``s2_j = R[j] S[:, j]``.  Without
+        underweighting every form's ``c_j`` is ``-1/k_j`` and that recursion is Gaussian elimination
+        of ``S + diag(alpha2)``: ``R = L^-1`` from its Cholesky factor, one LAPACK call a block."""
+        if self.mask is not None:
+            out = [self(E, idx, b, a2) for idx, b, a2 in updates]
+            self.flush(E)
+            return out
+        self.flush(E)
+        out: list[float] = []
+        K = self.block
+        i, m = 0, len(updates)
+        while i < m:
+            chunk = updates[i:i + K]
+            q = len(chunk)
+            Bs = self._sparse(chunk)
+            G = Bs @ E  # g_j = E_0 b_j (E symmetric)
+            S = (Bs @ G.T).T  # S[l, j] = g_l' b_j = b_l' E_0 b_j
+            a = np.fromiter((u[2] for u in chunk), float, q)
+            got = self._eliminate(S, a) if self.beta == 0.0 and (a > 0.0).all() else None
+            if got is None:
+                got = self._recursion(S, a)
+            R, s2, keep, used = got
+            out.extend(s2[:used].tolist())
+            self._flush_span(E, R[:used, :used], G[:used], S[:used, :used], a[:used], keep[:used], s2[:used])
+            i += used
+        return out
+
+    def _sparse(self, chunk):
+        """The sensitivities b_j of ``chunk`` as the rows of a sparse (q, n) matrix."""
+        from scipy.sparse import csr_matrix
+
+        cols, vals, ptr = [], [], [0]
+        for idx, b, _ in chunk:
+            key = (idx.start, idx.stop) if isinstance(idx, slice) else id(idx)
+            c = self._cols.get(key)
+            if c is None:
+                c = self._cols[key] = np.arange(self.n)[idx]
+            cols.append(c)
+            vals.append(b)
+            ptr.append(ptr[-1] + c.size)
+        return csr_matrix((np.concatenate(vals), np.concatenate(cols), ptr), shape=(len(chunk), self.n))
+
+    @staticmethod
+    def _used(k, a) -> int:
+        """How many of the updates make one block: it ends once the product of k / alpha2 exceeds
+        SHRINK_LIMIT (E has shrunk so far that later updates should see it applied)."""
+        with np.errstate(divide="ignore"):
+            over = np.flatnonzero(np.cumprod(np.where(k > 0.0, k / a, 1.0)) > SHRINK_LIMIT)
+        return int(over[0]) + 1 if over.size else len(k)
+
+    def _eliminate(self, S, a):
+        """R, s2 for c_j = -1/k_j: ``S + D = L diag(k) L'``, R = L^-1; None when not positive definite."""
+        q = len(a)
+        M = S + S.T
+        M *= 0.5
+        M[np.diag_indices(q)] += a
+        try:
+            C = np.linalg.cholesky(M)
+        except np.linalg.LinAlgError:
+            return None
+        d = np.diagonal(C)
+        if not (d > 0.0).all():
+            return None
+        R = np.linalg.inv(C / d[None, :])
+        s2 = np.einsum("jl,lj->j", R, S)  # s2_j = b_j' U_j = R[j] S[:, j]
+        k = s2 + a
+        if not (k > 0.0).all():
+            return None
+        return R, s2, np.ones(q, dtype=bool), self._used(k, a)
+
+    def _recursion(self, S, a):
+        """R, s2 one update at a time (underweighting, zero variances)."""
+        q = len(a)
+        R = np.zeros((q, q))
+        c = np.zeros(q)
+        s2 = np.zeros(q)
+        keep = np.zeros(q, dtype=bool)  # updates with k > 0 (the others leave E unchanged)
+        shrink = 1.0
+        for j in range(q):
+            R[j, j] = 1.0
+            if j:
+                coef = R[:j, :j] @ S[:j, j]
+                coef *= c[:j]
+                R[j, :j] = coef @ R[:j, :j]
+            s2[j] = x = float(R[j, :j + 1] @ S[:j + 1, j])
+            k = x + a[j]
+            if k > 0.0:
+                keep[j] = True
+                c[j] = rank_one_coefficient(self.form, self.beta, x, a[j], k)
+                shrink *= k / a[j] if a[j] > 0.0 else math.inf
+                if shrink > SHRINK_LIMIT:
+                    return R, s2, keep, j + 1
+            else:
+                R[j, :] = 0.0  # U_j = 0
+        return R, s2, keep, q
+
+    def _flush_span(self, E, R, G, S, a, keep, s2) -> None:
+        """The Joseph product of a block whose U = R G (no consider states): W = U / kh and
+        ``(B'W)[i, j] = b_i' U_j / kh_j = (R S)[j, i] / kh_j``."""
+        if not keep.any():
+            return
+        if not keep.all():
+            R, G, S, a, s2 = R[keep][:, keep], G[keep], S[keep][:, keep], a[keep], s2[keep]
+        p = len(a)
+        kh = (1.0 + self.beta) * s2 + a
+        W = R @ G
+        W /= kh[:, None]  # w_hat_j = U_j / kh_j
+        L = np.tril((R @ S).T / kh[None, :], -1)
+        self._joseph_block(E, W, G, S.T, a, L, p)
+
+    def _joseph_block(self, E, W, G, BG, a, L, p) -> None:
+        """``E += -V G' - G V' + V (B'G + D) V'``, V from W and L = tril(B'W, -1); BG = B' E_0 B."""
+        # V' = (I + tril(B'W, -1))^-T W': back substitution (the matrix is unit upper triangular)
+        L[np.diag_indices(p)] = 1.0
+        Vt = np.linalg.solve(L.T, W) if p > 1 else W
+        S = BG + BG.T
+        S *= 0.25  # (S + S')/2, halved: H = V (S + D)/2 - G
+        S[np.diag_indices(p)] += 0.5 * a
+        H = S @ Vt
+        H -= G
+        T = Vt.T @ H
+        T += T.T.copy()
+        E += T
+
+    def flush(self, E: np.ndarray) -> None:
+        """Apply the deferred updates to E (in place) as one block."""
+        p = self.p
+        if not p:
+            return
+        self.p = 0
+        self.shrink = 1.0
+        W, G, B = self.W[:p], self.G[:p], self.B[:p]
+        self._joseph_block(E, W, G, B @ G.T, self.a[:p], np.tril(B @ W.T, -1), p)
+        for j in range(p):
+            self.B[j, self.idx[j]] = 0.0
+            self.idx[j] = None
 
 
 def residual_sigma(s2: float) -> float:
