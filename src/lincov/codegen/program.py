@@ -114,7 +114,26 @@ def problem_fingerprint(problem: Problem, lang: str) -> str | None:
         data = pickle.dumps(problem, protocol=5)
     except (pickle.PicklingError, TypeError, AttributeError, RecursionError):
         return None
-    return hashlib.sha256(data + f"|{lang}|{version()}".encode()).hexdigest()
+    return hashlib.sha256(data + f"|{lang}|{version()}|{generator_digest()}".encode()).hexdigest()
+
+
+def generator_digest() -> str:
+    """sha256 of the code generator's own sources (lincov.codegen and lincov.model): a development
+    checkout edited since a source was cached (several checkouts share the user cache) regenerates."""
+    if "d" not in _DIGEST:
+        import hashlib
+        from pathlib import Path
+
+        h = hashlib.sha256()
+        root = Path(__file__).resolve().parent.parent
+        for sub in ("codegen", "model"):
+            for f in sorted((root / sub).glob("*.py")):
+                h.update(f.name.encode() + b"\0" + f.read_bytes())
+        _DIGEST["d"] = h.hexdigest()
+    return _DIGEST["d"]
+
+
+_DIGEST: dict[str, str] = {}
 
 
 def generate_cached(problem: Problem, lang: str = "c") -> dict[str, str]:

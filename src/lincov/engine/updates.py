@@ -42,10 +42,8 @@ import math
 
 import numpy as np
 
-from lincov.model.blocking import update_block_size
+from lincov.model.blocking import SHRINK_LIMIT, update_block_size
 
-#: a block ends once the product of its updates' k / alpha2 exceeds this (SEMANTICS "Blocked updates")
-SHRINK_LIMIT = 100.0
 
 FORMS = ("optimal", "joseph", "shepperd", "reduced")
 

@@ -16,3 +16,8 @@ MAX_BLOCK = 64
 def update_block_size(n: int) -> int:
     """The block size k for a Problem with n states: n/4 clamped to [4, 64]."""
     return max(4, min(MAX_BLOCK, n // 4))
+
+#: a block also ends once the product of its updates' ``k / alpha2`` (how far they have shrunk E in
+#: the measured directions) exceeds this: later updates then see E with the block applied, which
+#: keeps the sequential form's accuracy when precise measurements meet a large prior
+SHRINK_LIMIT = 100.0
