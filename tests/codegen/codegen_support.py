@@ -90,6 +90,16 @@ def compile_all(file_sets: list[dict[str, str]]) -> list[Path]:
         return list(ex.map(compile_cached, file_sets))
 
 
+#: residual sigma = sqrt(b' E b) is cancellation-limited on some missions.  sensitivity_explicit:
+#: a crosslink between two orbiters whose absolute positions are unobservable (variances
+#: 1.4e8 m^2) while the range residual sigma is 0.2 m, so b' E b cancels ~3.5e9-fold and
+#: a 3e-15 relative rounding difference in E moves it by up to ~3e-6 (measured 2.5e-6 with
+#: stm, 1.4e-6 with rk4 when the final covariance is kept); its variances agree to 1e-10.
+#: Blocked updates (SEMANTICS "Blocked updates") sum the same cancelling terms in another order
+#: (s2 = b' E_0 b + the block's corrections): measured 1.5e-6 between backends there.
+RS_RTOL = {"sensitivity_explicit.yaml": 1e-5}
+
+
 def assert_parity(rc, rn, rs_rtol: float = 1e-6) -> None:
     """ARCHITECTURE.md: every backend gives the numpy backend's variances to 1e-9
     relative (1e-12 absolute floor) and the same measurements at the same times.

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from codegen_support import CORPUS, HERE, assert_parity, build_corpus, load_module, program_of
+from codegen_support import CORPUS, HERE, RS_RTOL, assert_parity, build_corpus, load_module, program_of
 from lincov.codegen import BackendError
 from lincov.codegen.ada_program import GNATFLAGS, compile_cached_ada, generate_ada, gnat_available, run_problem_ada
 from lincov.codegen.build import run_and_read
@@ -166,7 +166,7 @@ def test_corpus_mission_matches_numpy(path, corpus_programs):
     # every formulating good mission (tests/missions/mission_corpus.py), cut to 300 steps:
     # built with warnings as errors (GNATFLAGS: -gnatwa -gnatwe), then parity with numpy
     program = program_of(corpus_programs, path)
-    assert_parity(run_and_read(program), engine_run(CORPUS.short_problem(path)))
+    assert_parity(run_and_read(program), engine_run(CORPUS.short_problem(path)), rs_rtol=RS_RTOL.get(path.name, 1e-6))
 
 
 def test_missing_trajectory_file_is_an_error(programs, tmp_path):

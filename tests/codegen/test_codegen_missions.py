@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import pytest
 
-from codegen_support import CORPUS, assert_parity, build_corpus, needs_cc, program_of
+from codegen_support import CORPUS, RS_RTOL, assert_parity, build_corpus, needs_cc, program_of
 from lincov.codegen import generate
 from lincov.codegen.c import MAKEFILE
 from lincov.codegen.program import CFLAGS, compile_cached, run_and_read
@@ -29,12 +29,6 @@ def programs():
     return build_corpus(generate, compile_cached)
 
 
-#: residual sigma = sqrt(b' E b) is cancellation-limited on some missions.  sensitivity_explicit:
-#: a crosslink between two orbiters whose absolute positions are unobservable (variances
-#: 1.4e8 m^2) while the range residual sigma is 0.2 m, so b' E b cancels ~3.5e9-fold and
-#: a 3e-15 relative rounding difference in E moves it by up to ~3e-6 (measured 2.5e-6 with
-#: stm, 1.4e-6 with rk4 when the final covariance is kept); its variances agree to 1e-10.
-RS_RTOL = {"sensitivity_explicit.yaml": 1e-5}
 
 
 def test_the_build_flags_make_warnings_errors():
