@@ -418,6 +418,77 @@ def scaling(rows, names):
     return out
 
 
+#: the update forms of the blocked-vs-sequential row: (form, underweighting, consider states)
+AGREE_CASES = [("optimal", 0.0, False), ("reduced", 0.0, False), ("reduced", 0.2, False), ("joseph", 0.0, False),
+               ("joseph", 0.2, True), ("shepperd", 0.0, False), ("shepperd", 0.2, True)]
+
+
+def blocked_agreement(ns=(100, 200, 400, 800, 1600), updates=128, seed=12) -> dict:
+    """Blocked against sequential updates (SEMANTICS "Blocked updates") on random PSD E and random
+    sparse b: the largest entry difference relative to sqrt(E_ii E_jj) over every form, and the
+    numpy engine's seconds per update of each (median of 3) at every n."""
+    from lincov.engine.updates import BlockedUpdate, ScalarUpdate
+
+    rng = np.random.default_rng(seed)
+    worst, per_update = 0.0, {"numpy sequential": [], "numpy blocked": []}
+    for n in ns:
+        A = rng.standard_normal((n, n))
+        E0 = A @ A.T / n + np.eye(n)
+        ups = []
+        for _ in range(updates):
+            idx = np.sort(rng.choice(n, 8, replace=False))
+            ups.append((idx, rng.standard_normal(8), float(rng.uniform(0.1, 2.0))))
+        d = np.sqrt(np.diagonal(E0))
+        for form, beta, cons in AGREE_CASES if n <= 400 else AGREE_CASES[1:2]:
+            mask = np.zeros(n, dtype=bool)
+            if cons:
+                mask[: n // 10] = True
+            Es, Eb = E0.copy(), E0.copy()
+            ScalarUpdate(n, form, beta, mask).apply(Es, ups)
+            BlockedUpdate(n, form, beta, mask).apply(Eb, ups)
+            worst = max(worst, float(np.max(np.abs(Eb - Es) / np.outer(d, d))))
+        for name, make in (("numpy sequential", ScalarUpdate), ("numpy blocked", BlockedUpdate)):
+            ts = []
+            for _ in range(3):
+                E = E0.copy()
+                t0 = time.perf_counter()
+                make(n, "reduced").apply(E, ups)
+                ts.append((time.perf_counter() - t0) / updates)
+            per_update[name].append(float(np.median(ts)))
+    return {"n": list(ns), "updates": updates, "max_rel": worst, "s_per_update": per_update}
+
+
+def plot_per_update(rows, agree, path: Path) -> Path | None:
+    """Seconds per update against n: each contender's whole B3 run / its updates, and the
+    update microbenchmark of the blocked-vs-sequential row."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    b3 = sorted((r for r in rows if r["scenario"].startswith("B3") and "n" in r and r.get("updates")),
+                key=lambda r: r["n"])
+    for name in CONTENDERS:
+        pts = [(r["n"], r["contenders"][name]["seconds"] / r["updates"]) for r in b3
+               if r["contenders"].get(name, {}).get("seconds")]
+        if pts:
+            ax.loglog(*zip(*pts), "o-", label=f"{CONTENDERS[name]} (B3 run / updates)")
+    for name, ys in (agree or {}).get("s_per_update", {}).items():
+        ax.loglog(agree["n"], ys, "s--", label=f"{name} (updates only)")
+    if not ax.lines:
+        plt.close(fig)
+        return None
+    ax.set_xlabel("n (states)")
+    ax.set_ylabel("seconds per scalar update")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def targets(rows, scale, memory):
     by = {r["scenario"]: r for r in rows}
     lines = []
@@ -523,6 +594,16 @@ def print_tables(report):
                 con.print(f"peak RSS B3 n={mem['n']} lincov {backend}: generated program {m['children_mb']:.0f} MB "
                           f"(an upper bound: run from a lean Python parent; lincov's load + formulate "
                           f"took {m['formulated_mb']:.0f} MB in its own process)")
+    bl = report.get("blocked")
+    if bl:
+        b = Table(title="blocked against sequential updates (random PSD E, sparse b; every form)")
+        for col in ("n", "max rel difference", "numpy sequential s/update", "numpy blocked s/update", "speed-up"):
+            b.add_column(col, justify="right")
+        seq, blk = bl["s_per_update"]["numpy sequential"], bl["s_per_update"]["numpy blocked"]
+        for i, n in enumerate(bl["n"]):
+            b.add_row(str(n), f"{bl['max_rel']:.1e}" if i == 0 else "", f"{seq[i]:.2e}", f"{blk[i]:.2e}",
+                      f"{seq[i] / blk[i]:.1f}x")
+        con.print(b)
     tt = Table(title="targets (BENCHMARKS.md; goals, not tests)")
     for col in ("target", "measured", ""):
         tt.add_column(col)
@@ -557,6 +638,8 @@ def main(argv=None) -> int:
         "scaling": scale,
         "memory": memory,
     }
+    say("[blocked] blocked against sequential updates")
+    report["blocked"] = blocked_agreement(ns=(100, 200) if args.quick else (100, 200, 400, 800, 1600))
     report["targets"] = targets(rows, scale, memory)
     report["wall_s"] = time.perf_counter() - started
     out = Path(args.results)
@@ -564,10 +647,16 @@ def main(argv=None) -> int:
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H%M%SZ")
     path = out / f"{stamp}.json"
     path.write_text(json.dumps(report, indent=1, default=_json_default))  # first: a printing bug loses nothing
+    plot = plot_per_update(rows, report["blocked"], out / f"{stamp}-per-update.png")
     print_tables(report)
+    if plot is not None:
+        say(f"wrote {plot}")
     say(f"wrote {path} ({report['wall_s']:.0f} s)")
     bad = [rec for r in rows for k, rec in r.get("contenders", {}).items()
            if k != "filterpy" and (rec.get("check") or {}).get("ok") is False]
+    if report["blocked"]["max_rel"] > RTOL:
+        say(f"[bold red]blocked updates differ from sequential by {report['blocked']['max_rel']:.2e} (> {RTOL:g})[/]")
+        return 1
     return 1 if bad else 0
 
 

@@ -364,7 +364,7 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add(f"{I1}--  start, U_j = E_(j-1) b_j = E_0 b_j + the earlier updates' terms times b_j; s2 = b' U;")
     add(f"{I1}--  k = s2 + alpha2; w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  A block is")
     add(f"{I1}--  the product of its Joseph steps: E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B,")
-    add(f"{I1}--  V = W (I + tril(B' W, -1))^-1; it also ends once the product of its k / alpha2 exceeds {_num(SHRINK_LIMIT)}")
+    add(f"{I1}--  V = W (I + tril(B' W, -1))^-1; a block ends before an update whose b' E_0 b exceeds {_num(SHRINK_LIMIT)} s2")
     add(f"{I1}Kb : constant := {kb};")
     add(f"{I1}Nb_Max : constant := {nbmax};")
     add(f"{I1}U_Tile : constant := 128;  --  columns of E per pass of a block")
@@ -376,7 +376,6 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add(f"{I1}Bidx : Index_Matrix (1 .. Kb, 1 .. Nb_Max) := (others => (others => 1));")
     add(f"{I1}Bnum : Index_Array (1 .. Kb) := (others => 0);")
     add(f"{I1}Npend : Natural := 0;")
-    add(f"{I1}Shrink : Long_Float := 1.0;")
     if rank2:
         add(f"{I1}Consider_Index : constant Index_Array := {_agg([str(i) for i in cons_idx])};")
     add(f"{I1}Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only")
@@ -391,7 +390,6 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add(f"{I3}return;")
     add(f"{I2}end if;")
     add(f"{I2}Npend := 0;")
-    add(f"{I2}Shrink := 1.0;")
     add(f"{I2}Lower_Stale := True;")
     add(f"{I2}--  Lm (I, J) = b_i' w_j (I > J); M = (B' G + G' B)/4 + diag(alpha2)/2")
     add(f"{I2}for I in 1 .. P loop")
@@ -449,7 +447,7 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add("")
     add(f"{I1}function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is")
     add(f"{I2}P : constant Positive := Npend + 1;")
-    add(f"{I2}S2, Kd, Kh, {'Dz, Dw' if rank2 else 'D'} : Long_Float;")
+    add(f"{I2}S2, Gbb, Kd, Kh, {'Dz, Dw' if rank2 else 'D'} : Long_Float;")
     add(f"{I2}Q : Natural;")
     add(f"{I1}begin")
     add(f"{I2}--  g = E_0 b from the upper triangle of E (the lower one is mirrored once per step)")
@@ -490,9 +488,15 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
         add(f"{I3}end loop;")
     add(f"{I2}end loop;")
     add(f"{I2}S2 := 0.0;")
+    add(f"{I2}Gbb := 0.0;")
     add(f"{I2}for L in Idx'Range loop")
     add(f"{I3}S2 := S2 + B (L) * U (Idx (L));")
+    add(f"{I3}Gbb := Gbb + B (L) * Gb (P, Idx (L));")
     add(f"{I2}end loop;")
+    add(f"{I2}if P > 1 and then Gbb > {_num(SHRINK_LIMIT)} * S2 then  --  E shrank too far in b's direction: apply the block first")
+    add(f"{I3}Flush_Updates;")
+    add(f"{I3}return Update (Idx, B, Alpha2);")
+    add(f"{I2}end if;")
     add(f"{I2}Kd := S2 + Alpha2;")
     add(f"{I2}if not (Kd > 0.0) then  --  U = 0: every form leaves E unchanged")
     add(f"{I3}return (if S2 > 0.0 then Sqrt (S2) else 0.0);")
@@ -528,12 +532,7 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add(f"{I2}Bnum (P) := Q;")
     add(f"{I2}Ab (P) := Alpha2;")
     add(f"{I2}Npend := P;")
-    add(f"{I2}if Alpha2 > 0.0 then")
-    add(f"{I3}Shrink := Shrink * (Kd / Alpha2);")
-    add(f"{I2}else")
-    add(f"{I3}Shrink := Long_Float'Last;")
-    add(f"{I2}end if;")
-    add(f"{I2}if Npend = Kb or else Shrink > {_num(SHRINK_LIMIT)} then")
+    add(f"{I2}if Npend = Kb then")
     add(f"{I3}Flush_Updates;")
     add(f"{I2}end if;")
     add(f"{I2}return (if S2 > 0.0 then Sqrt (S2) else 0.0);  --  a rounding-negative s2 reads as 0")
@@ -554,7 +553,7 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Symmetric_Sum Mirror FX Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
     F0s Fms Q0s Qms Q1s Om Am Sg Qd X1 X2 P2 P4 P5 Bd_Mul Bd_Mul_Bd Bd_Norm
     Wh Consider_Index Lower_Stale Update Kb Nb_Max U_Tile Index_Matrix Gb Wb Xb Cb Ab Bval Bidx Bnum Npend
-    Shrink Flush_Updates N_Meas_Records Log_Measurement No_Index No_B Sched_Next
+    Gbb Flush_Updates N_Meas_Records Log_Measurement No_Index No_B Sched_Next
     Measurements_At Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
     Write_Header Run Mission Mission_Simulation Lincov_Runtime""".split()

@@ -1325,14 +1325,13 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
          " * c U U' (c of the form: optimal -1/k, reduced ((k/kh - 1)^2 - 1)/k, joseph (k/kh - 2)/kh, shepperd"
          " -1/k + k (1/kh - 1/k)^2)"),
         " * A block is applied as the product of its Joseph steps: A_p...A_1 = I - V B' with A_j = I - w_hat_j b_j',",
-        " * E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B.  A block also ends once the product of",
-        f" * its k / alpha2 exceeds {_num(SHRINK_LIMIT)} (E has shrunk so far that later updates should see it applied) ---- */",
+        " * E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B.  A block ends before an update whose",
+        f" * b' E_0 b exceeds {_num(SHRINK_LIMIT)} s2 (E has shrunk that far in b's direction: it sees the block applied) ---- */",
         f"#define KB {kb}",
         f"#define NBMAX {nbmax}",
         "#define UTILE 128 /* columns of E per pass of a block */",
         "static double U[N], Gb[KB][N], Wb[KB][N], Xb[KB][N], cb[KB], ab[KB], bval[KB][NBMAX];",
         "static int bidx[KB][NBMAX], bnum[KB], npend;",
-        "static double shrink = 1.0;",
         "static int lower_stale; /* updates write the upper triangle of E only */",
     ]
     if rank2:
@@ -1345,7 +1344,6 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add(f"{I1}const int p = npend;")
     add(f"{I1}if (p == 0) return;")
     add(f"{I1}npend = 0;")
-    add(f"{I1}shrink = 1.0;")
     add(f"{I1}lower_stale = 1;")
     add(f"{I1}/* Lm[i][j] = b_i' w_j (i > j); M = (B' G + G' B)/4 + diag(alpha2)/2 */")
     add(f"{I1}for (i = 0; i < p; ++i)")
@@ -1388,7 +1386,7 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add("{")
     add(f"{I1}int i, j, q;")
     add(f"{I1}const int p = npend;")
-    add(f"{I1}double s2 = 0.0, k, kh;")
+    add(f"{I1}double s2 = 0.0, gb = 0.0, k, kh;")
     add(f"{I1}double *g = Gb[p];")
     add(f"{I1}/* g = E_0 b from the upper triangle of E (the lower one is mirrored once per step) */")
     add(f"{I1}for (i = 0; i < N; ++i) g[i] = 0.0;")
@@ -1411,7 +1409,11 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
         add(f"{I2}d *= cb[j];")
         add(f"{I2}for (i = 0; i < N; ++i) U[i] += d * Xb[j][i];")
     add(f"{I1}}}")
-    add(f"{I1}for (q = 0; q < nb; ++q) s2 += b[q] * U[idx[q]];")
+    add(f"{I1}for (q = 0; q < nb; ++q) {{ s2 += b[q] * U[idx[q]]; gb += b[q] * g[idx[q]]; }}")
+    add(f"{I1}if (p > 0 && gb > {_num(SHRINK_LIMIT)} * s2) {{ /* E shrank too far in b's direction: apply the block first */")
+    add(f"{I2}flush_updates();")
+    add(f"{I2}return update(idx, b, nb, alpha2);")
+    add(f"{I1}}}")
     add(f"{I1}k = s2 + alpha2;")
     add(f"{I1}if (!(k > 0.0)) return s2 > 0.0 ? sqrt(s2) : 0.0; /* U = 0: every form leaves E unchanged */")
     add(f"{I1}kh = (1.0 + {_num(beta)}) * s2 + alpha2;")
@@ -1433,8 +1435,7 @@ def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
     add(f"{I1}bnum[p] = nb;")
     add(f"{I1}ab[p] = alpha2;")
     add(f"{I1}npend = p + 1;")
-    add(f"{I1}shrink *= alpha2 > 0.0 ? k / alpha2 : INFINITY;")
-    add(f"{I1}if (npend == KB || shrink > {_num(SHRINK_LIMIT)}) flush_updates();")
+    add(f"{I1}if (npend == KB) flush_updates();")
     add(f"{I1}return s2 > 0.0 ? sqrt(s2) : 0.0; /* a rounding-negative s2 reads as 0 */")
     add("}")
     add("")

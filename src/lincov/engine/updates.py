@@ -201,7 +201,6 @@ class BlockedUpdate:
         self.idx: list = [None] * K
         self.p = 0
         self._cols: dict = {}  # index -> its columns (slices and the plan's index arrays)
-        self.shrink = 1.0  # the product of k / alpha2 over the block (how far it has shrunk E)
 
     def __call__(self, E: np.ndarray, idx, b: np.ndarray, alpha2: float) -> float:
         p, X, W = self.p, self.X, self.W
@@ -218,6 +217,9 @@ class BlockedUpdate:
         else:
             U = g.copy()
         s2 = float(b @ U[idx])
+        if p and float(b @ g[idx]) > SHRINK_LIMIT * s2:
+            self.flush(E)  # E shrank too far in b's direction within the block: apply it first
+            return self(E, idx, b, alpha2)
         k = s2 + alpha2
         if not k > 0.0:
             return s2  # U = 0: every form leaves E unchanged
@@ -234,8 +236,7 @@ class BlockedUpdate:
         self.idx[p] = idx
         self.a[p] = alpha2
         self.p = p + 1
-        self.shrink *= k / alpha2 if alpha2 > 0.0 else math.inf
-        if self.p == self.block or self.shrink > SHRINK_LIMIT:
+        if self.p == self.block:
             self.flush(E)
         return s2
 
@@ -287,12 +288,12 @@ class BlockedUpdate:
         return csr_matrix((np.concatenate(vals), np.concatenate(cols), ptr), shape=(len(chunk), self.n))
 
     @staticmethod
-    def _used(k, a) -> int:
-        """How many of the updates make one block: it ends once the product of k / alpha2 exceeds
-        SHRINK_LIMIT (E has shrunk so far that later updates should see it applied)."""
-        with np.errstate(divide="ignore"):
-            over = np.flatnonzero(np.cumprod(np.where(k > 0.0, k / a, 1.0)) > SHRINK_LIMIT)
-        return int(over[0]) + 1 if over.size else len(k)
+    def _used(S, s2) -> int:
+        """How many of the updates make one block: it ends before an update j > 0 whose
+        ``b_j' E_0 b_j`` exceeds SHRINK_LIMIT times its s2 (E has shrunk so far in b_j's direction
+        within the block that it should see the block applied)."""
+        over = np.flatnonzero(np.diagonal(S)[1:] > SHRINK_LIMIT * s2[1:])
+        return int(over[0]) + 1 if over.size else len(s2)
 
     def _eliminate(self, S, a):
         """R, s2 for c_j = -1/k_j: ``S + D = L diag(k) L'``, R = L^-1; None when not positive definite."""
@@ -312,7 +313,7 @@ class BlockedUpdate:
         k = s2 + a
         if not (k > 0.0).all():
             return None
-        return R, s2, np.ones(q, dtype=bool), self._used(k, a)
+        return R, s2, np.ones(q, dtype=bool), self._used(S, s2)
 
     def _recursion(self, S, a):
         """R, s2 one update at a time (underweighting, zero variances)."""
@@ -321,7 +322,6 @@ class BlockedUpdate:
         c = np.zeros(q)
         s2 = np.zeros(q)
         keep = np.zeros(q, dtype=bool)  # updates with k > 0 (the others leave E unchanged)
-        shrink = 1.0
         for j in range(q):
             R[j, j] = 1.0
             if j:
@@ -329,13 +329,12 @@ class BlockedUpdate:
                 coef *= c[:j]
                 R[j, :j] = coef @ R[:j, :j]
             s2[j] = x = float(R[j, :j + 1] @ S[:j + 1, j])
+            if j and S[j, j] > SHRINK_LIMIT * x:
+                return R, s2, keep, j
             k = x + a[j]
             if k > 0.0:
                 keep[j] = True
                 c[j] = rank_one_coefficient(self.form, self.beta, x, a[j], k)
-                shrink *= k / a[j] if a[j] > 0.0 else math.inf
-                if shrink > SHRINK_LIMIT:
-                    return R, s2, keep, j + 1
             else:
                 R[j, :] = 0.0  # U_j = 0
         return R, s2, keep, q
@@ -374,7 +373,6 @@ class BlockedUpdate:
         if not p:
             return
         self.p = 0
-        self.shrink = 1.0
         W, G, B = self.W[:p], self.G[:p], self.B[:p]
         self._joseph_block(E, W, G, B @ G.T, self.a[:p], np.tril(B @ W.T, -1), p)
         for j in range(p):

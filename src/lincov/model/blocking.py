@@ -17,7 +17,7 @@ def update_block_size(n: int) -> int:
     """The block size k for a Problem with n states: n/4 clamped to [4, 64]."""
     return max(4, min(MAX_BLOCK, n // 4))
 
-#: a block also ends once the product of its updates' ``k / alpha2`` (how far they have shrunk E in
-#: the measured directions) exceeds this: later updates then see E with the block applied, which
+#: a block ends before an update whose ``b' E_0 b`` exceeds this times its ``s2 = b' E_{j-1} b``
+#: (the block has shrunk E that far in b's direction): it then sees E with the block applied, which
 #: keeps the sequential form's accuracy when precise measurements meet a large prior
 SHRINK_LIMIT = 100.0

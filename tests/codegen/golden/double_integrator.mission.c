@@ -189,14 +189,13 @@ static void propagate(double t0, double t1)
  * w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  Each form's change of E is
  * c U U' (c of the form: optimal -1/k, reduced ((k/kh - 1)^2 - 1)/k, joseph (k/kh - 2)/kh, shepperd -1/k + k (1/kh - 1/k)^2)
  * A block is applied as the product of its Joseph steps: A_p...A_1 = I - V B' with A_j = I - w_hat_j b_j',
- * E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B.  A block also ends once the product of
- * its k / alpha2 exceeds 100.0 (E has shrunk so far that later updates should see it applied) ---- */
+ * E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B.  A block ends before an update whose
+ * b' E_0 b exceeds 100.0 s2 (E has shrunk that far in b's direction: it sees the block applied) ---- */
 #define KB 4
 #define NBMAX 1
 #define UTILE 128 /* columns of E per pass of a block */
 static double U[N], Gb[KB][N], Wb[KB][N], Xb[KB][N], cb[KB], ab[KB], bval[KB][NBMAX];
 static int bidx[KB][NBMAX], bnum[KB], npend;
-static double shrink = 1.0;
 static int lower_stale; /* updates write the upper triangle of E only */
 static void flush_updates(void)
 {
@@ -205,7 +204,6 @@ static void flush_updates(void)
     const int p = npend;
     if (p == 0) return;
     npend = 0;
-    shrink = 1.0;
     lower_stale = 1;
     /* Lm[i][j] = b_i' w_j (i > j); M = (B' G + G' B)/4 + diag(alpha2)/2 */
     for (i = 0; i < p; ++i)
@@ -248,7 +246,7 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
 {
     int i, j, q;
     const int p = npend;
-    double s2 = 0.0, k, kh;
+    double s2 = 0.0, gb = 0.0, k, kh;
     double *g = Gb[p];
     /* g = E_0 b from the upper triangle of E (the lower one is mirrored once per step) */
     for (i = 0; i < N; ++i) g[i] = 0.0;
@@ -266,7 +264,11 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
         d *= cb[j];
         for (i = 0; i < N; ++i) U[i] += d * Xb[j][i];
     }
-    for (q = 0; q < nb; ++q) s2 += b[q] * U[idx[q]];
+    for (q = 0; q < nb; ++q) { s2 += b[q] * U[idx[q]]; gb += b[q] * g[idx[q]]; }
+    if (p > 0 && gb > 100.0 * s2) { /* E shrank too far in b's direction: apply the block first */
+        flush_updates();
+        return update(idx, b, nb, alpha2);
+    }
     k = s2 + alpha2;
     if (!(k > 0.0)) return s2 > 0.0 ? sqrt(s2) : 0.0; /* U = 0: every form leaves E unchanged */
     kh = (1.0 + 0.0) * s2 + alpha2;
@@ -277,8 +279,7 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
     bnum[p] = nb;
     ab[p] = alpha2;
     npend = p + 1;
-    shrink *= alpha2 > 0.0 ? k / alpha2 : INFINITY;
-    if (npend == KB || shrink > 100.0) flush_updates();
+    if (npend == KB) flush_updates();
     return s2 > 0.0 ? sqrt(s2) : 0.0; /* a rounding-negative s2 reads as 0 */
 }
 

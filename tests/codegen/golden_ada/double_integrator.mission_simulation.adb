@@ -171,7 +171,7 @@ package body Mission_Simulation is
    --  start, U_j = E_(j-1) b_j = E_0 b_j + the earlier updates' terms times b_j; s2 = b' U;
    --  k = s2 + alpha2; w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  A block is
    --  the product of its Joseph steps: E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B,
-   --  V = W (I + tril(B' W, -1))^-1; it also ends once the product of its k / alpha2 exceeds 100.0
+   --  V = W (I + tril(B' W, -1))^-1; a block ends before an update whose b' E_0 b exceeds 100.0 s2
    Kb : constant := 4;
    Nb_Max : constant := 1;
    U_Tile : constant := 128;  --  columns of E per pass of a block
@@ -183,7 +183,6 @@ package body Mission_Simulation is
    Bidx : Index_Matrix (1 .. Kb, 1 .. Nb_Max) := (others => (others => 1));
    Bnum : Index_Array (1 .. Kb) := (others => 0);
    Npend : Natural := 0;
-   Shrink : Long_Float := 1.0;
    Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only
 
    procedure Flush_Updates is
@@ -196,7 +195,6 @@ package body Mission_Simulation is
          return;
       end if;
       Npend := 0;
-      Shrink := 1.0;
       Lower_Stale := True;
       --  Lm (I, J) = b_i' w_j (I > J); M = (B' G + G' B)/4 + diag(alpha2)/2
       for I in 1 .. P loop
@@ -254,7 +252,7 @@ package body Mission_Simulation is
 
    function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is
       P : constant Positive := Npend + 1;
-      S2, Kd, Kh, D : Long_Float;
+      S2, Gbb, Kd, Kh, D : Long_Float;
       Q : Natural;
    begin
       --  g = E_0 b from the upper triangle of E (the lower one is mirrored once per step)
@@ -284,9 +282,15 @@ package body Mission_Simulation is
          end loop;
       end loop;
       S2 := 0.0;
+      Gbb := 0.0;
       for L in Idx'Range loop
          S2 := S2 + B (L) * U (Idx (L));
+         Gbb := Gbb + B (L) * Gb (P, Idx (L));
       end loop;
+      if P > 1 and then Gbb > 100.0 * S2 then  --  E shrank too far in b's direction: apply the block first
+         Flush_Updates;
+         return Update (Idx, B, Alpha2);
+      end if;
       Kd := S2 + Alpha2;
       if not (Kd > 0.0) then  --  U = 0: every form leaves E unchanged
          return (if S2 > 0.0 then Sqrt (S2) else 0.0);
@@ -308,12 +312,7 @@ package body Mission_Simulation is
       Bnum (P) := Q;
       Ab (P) := Alpha2;
       Npend := P;
-      if Alpha2 > 0.0 then
-         Shrink := Shrink * (Kd / Alpha2);
-      else
-         Shrink := Long_Float'Last;
-      end if;
-      if Npend = Kb or else Shrink > 100.0 then
+      if Npend = Kb then
          Flush_Updates;
       end if;
       return (if S2 > 0.0 then Sqrt (S2) else 0.0);  --  a rounding-negative s2 reads as 0
