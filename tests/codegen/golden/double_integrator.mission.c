@@ -193,7 +193,7 @@ static void propagate(double t0, double t1)
  * b' E_0 b exceeds 100.0 s2 (E has shrunk that far in b's direction: it sees the block applied) ---- */
 #define KB 4
 #define NBMAX 1
-#define UTILE 128 /* columns of E per pass of a block */
+#define UTILE 64 /* columns of E per pass of a block */
 static double U[N], Gb[KB][N], Wb[KB][N], Xb[KB][N], cb[KB], ab[KB], bval[KB][NBMAX];
 static int bidx[KB][NBMAX], bnum[KB], npend;
 static int lower_stale; /* updates write the upper triangle of E only */
@@ -234,7 +234,15 @@ static void flush_updates(void)
         for (r = 0; r < c1; ++r) {
             double *Er = E[r];
             const int cs = r > c0 ? r : c0;
-            for (i = 0; i < p; ++i) {
+            for (i = 0; i + 4 <= p; i += 4) { /* four updates per pass over the row */
+                const double a0 = Wb[i][r], b0 = Xb[i][r], a1 = Wb[i + 1][r], b1 = Xb[i + 1][r];
+                const double a2 = Wb[i + 2][r], b2 = Xb[i + 2][r], a3 = Wb[i + 3][r], b3 = Xb[i + 3][r];
+                const double *v0 = Wb[i], *h0 = Xb[i], *v1 = Wb[i + 1], *h1 = Xb[i + 1];
+                const double *v2 = Wb[i + 2], *h2 = Xb[i + 2], *v3 = Wb[i + 3], *h3 = Xb[i + 3];
+                for (c = cs; c < c1; ++c)
+                    Er[c] += ((a0 * h0[c] + b0 * v0[c]) + (a1 * h1[c] + b1 * v1[c])) + ((a2 * h2[c] + b2 * v2[c]) + (a3 * h3[c] + b3 * v3[c]));
+            }
+            for (; i < p; ++i) {
                 const double vr = Wb[i][r], hr = Xb[i][r];
                 const double *vi = Wb[i], *hi = Xb[i];
                 for (c = cs; c < c1; ++c) Er[c] += vr * hi[c] + hr * vi[c];
