@@ -654,8 +654,8 @@ def main(argv=None) -> int:
     say(f"wrote {path} ({report['wall_s']:.0f} s)")
     bad = [rec for r in rows for k, rec in r.get("contenders", {}).items()
            if k != "filterpy" and (rec.get("check") or {}).get("ok") is False]
-    if report["blocked"]["max_rel"] > RTOL:
-        say(f"[bold red]blocked updates differ from sequential by {report['blocked']['max_rel']:.2e} (> {RTOL:g})[/]")
+    if report["blocked"]["max_rel"] > EXACT_RTOL:
+        say(f"[bold red]blocked updates differ from sequential by {report['blocked']['max_rel']:.2e} (> {EXACT_RTOL:g})[/]")
         return 1
     return 1 if bad else 0
 
