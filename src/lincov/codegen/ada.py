@@ -30,7 +30,6 @@ from sympy.printing.codeprinter import CodePrinter
 
 from lincov.codegen.ada_runtime import FILES as RUNTIME_FILES, SPEC as RUNTIME_SPEC
 from lincov.codegen.model import CodegenError, CodeModel, MatrixBlock
-from lincov.model.blocking import SHRINK_LIMIT, update_block_size
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
 
@@ -348,199 +347,6 @@ class _Emitter(CseBlocks):
         return _declare_block(decls, body, indent)
 
 
-def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
-    """The scalar update of every form, deferred and applied in blocks (docs/SEMANTICS.md "Blocked
-    updates"; the generated C's ``update``/``flush_updates`` and the numpy engine's
-    ``BlockedUpdate``), on the upper triangle of E; ``cons_idx`` 1-based."""
-    I1, I2, I3, I4, I5 = (INDENT * k for k in range(1, 6))
-    form, beta = m.update, m.underweighting
-    rank2 = bool(cons_idx)
-    kb = update_block_size(len(m.state_names))
-    nbmax = max([len(mm.sensitivity) for mm in m.measurements] + [1])
-    out: list[str] = []
-    add = out.append
-    add(f"{I1}--  ---- scalar measurement updates (thesis 2.3.2, 2.5.2; SEMANTICS.md \"Scalar update\"), deferred")
-    add(f"{I1}--  and applied in blocks of up to Kb (SEMANTICS.md \"Blocked updates\"): with E_0 = E at the block's")
-    add(f"{I1}--  start, U_j = E_(j-1) b_j = E_0 b_j + the earlier updates' terms times b_j; s2 = b' U;")
-    add(f"{I1}--  k = s2 + alpha2; w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  A block is")
-    add(f"{I1}--  the product of its Joseph steps: E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B,")
-    add(f"{I1}--  V = W (I + tril(B' W, -1))^-1; a block ends before an update whose b' E_0 b exceeds {_num(SHRINK_LIMIT)} s2")
-    add(f"{I1}Kb : constant := {kb};")
-    add(f"{I1}Nb_Max : constant := {nbmax};")
-    add(f"{I1}U_Tile : constant := 128;  --  columns of E per pass of a block")
-    add(f"{I1}type Index_Matrix is array (Positive range <>, Positive range <>) of Natural;")
-    add(f"{I1}U : Real_Array (1 .. N) := (others => 0.0);")
-    add(f"{I1}Gb, Wb, Xb : Matrix (1 .. Kb, 1 .. N) := (others => (others => 0.0));")
-    add(f"{I1}{'Ab' if rank2 else 'Cb, Ab'} : Real_Array (1 .. Kb) := (others => 0.0);")
-    add(f"{I1}Bval : Matrix (1 .. Kb, 1 .. Nb_Max) := (others => (others => 0.0));")
-    add(f"{I1}Bidx : Index_Matrix (1 .. Kb, 1 .. Nb_Max) := (others => (others => 1));")
-    add(f"{I1}Bnum : Index_Array (1 .. Kb) := (others => 0);")
-    add(f"{I1}Npend : Natural := 0;")
-    if rank2:
-        add(f"{I1}Consider_Index : constant Index_Array := {_agg([str(i) for i in cons_idx])};")
-    add(f"{I1}Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only")
-    add("")
-    add(f"{I1}procedure Flush_Updates is")
-    add(f"{I2}P : constant Natural := Npend;")
-    add(f"{I2}Lm, M : Matrix (1 .. Kb, 1 .. Kb);")
-    add(f"{I2}Sl, Sg, Sh, Vr, Hr : Long_Float;")
-    add(f"{I2}C0, C1, Cs : Natural;")
-    add(f"{I1}begin")
-    add(f"{I2}if P = 0 then")
-    add(f"{I3}return;")
-    add(f"{I2}end if;")
-    add(f"{I2}Npend := 0;")
-    add(f"{I2}Lower_Stale := True;")
-    add(f"{I2}--  Lm (I, J) = b_i' w_j (I > J); M = (B' G + G' B)/4 + diag(alpha2)/2")
-    add(f"{I2}for I in 1 .. P loop")
-    add(f"{I3}for J in 1 .. P loop")
-    add(f"{I4}Sl := 0.0;")
-    add(f"{I4}Sg := 0.0;")
-    add(f"{I4}Sh := 0.0;")
-    add(f"{I4}for Q in 1 .. Bnum (I) loop")
-    add(f"{I5}Sl := Sl + Bval (I, Q) * Wb (J, Bidx (I, Q));")
-    add(f"{I5}Sg := Sg + Bval (I, Q) * Gb (J, Bidx (I, Q));")
-    add(f"{I4}end loop;")
-    add(f"{I4}for Q in 1 .. Bnum (J) loop")
-    add(f"{I5}Sh := Sh + Bval (J, Q) * Gb (I, Bidx (J, Q));")
-    add(f"{I4}end loop;")
-    add(f"{I4}Lm (I, J) := Sl;")
-    add(f"{I4}M (I, J) := 0.25 * (Sg + Sh) + (if I = J then 0.5 * Ab (I) else 0.0);")
-    add(f"{I3}end loop;")
-    add(f"{I2}end loop;")
-    add(f"{I2}--  V = W (I + tril(B' W, -1))^-1: v_j = w_j - sum_(i>j) Lm (i, j) v_i (in place, j descending)")
-    add(f"{I2}for J in reverse 1 .. P - 1 loop")
-    add(f"{I3}for I in J + 1 .. P loop")
-    add(f"{I4}for R in 1 .. N loop")
-    add(f"{I5}Wb (J, R) := Wb (J, R) - Lm (I, J) * Wb (I, R);")
-    add(f"{I4}end loop;")
-    add(f"{I3}end loop;")
-    add(f"{I2}end loop;")
-    add(f"{I2}--  H_i = sum_j M (i, j) v_j - g_i (into Xb)")
-    add(f"{I2}for I in 1 .. P loop")
-    add(f"{I3}for R in 1 .. N loop")
-    add(f"{I4}Xb (I, R) := -Gb (I, R);")
-    add(f"{I3}end loop;")
-    add(f"{I3}for J in 1 .. P loop")
-    add(f"{I4}for R in 1 .. N loop")
-    add(f"{I5}Xb (I, R) := Xb (I, R) + M (I, J) * Wb (J, R);")
-    add(f"{I4}end loop;")
-    add(f"{I3}end loop;")
-    add(f"{I2}end loop;")
-    add(f"{I2}--  E += sum_i v_i h_i' + h_i v_i' on the upper triangle, a tile of columns at a time")
-    add(f"{I2}C0 := 1;")
-    add(f"{I2}while C0 <= N loop")
-    add(f"{I3}C1 := Natural'Min (C0 + U_Tile - 1, N);")
-    add(f"{I3}for R in 1 .. C1 loop")
-    add(f"{I4}Cs := Natural'Max (R, C0);")
-    add(f"{I4}for I in 1 .. P loop")
-    add(f"{I5}Vr := Wb (I, R);")
-    add(f"{I5}Hr := Xb (I, R);")
-    add(f"{I5}for C in Cs .. C1 loop")
-    add(f"{I5}{INDENT}E (R, C) := E (R, C) + (Vr * Xb (I, C) + Hr * Wb (I, C));")
-    add(f"{I5}end loop;")
-    add(f"{I4}end loop;")
-    add(f"{I3}end loop;")
-    add(f"{I3}C0 := C1 + 1;")
-    add(f"{I2}end loop;")
-    add(f"{I1}end Flush_Updates;")
-    add("")
-    add(f"{I1}function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is")
-    add(f"{I2}P : constant Positive := Npend + 1;")
-    add(f"{I2}S2, Gbb, Kd, Kh, {'Dz, Dw' if rank2 else 'D'} : Long_Float;")
-    add(f"{I2}Q : Natural;")
-    add(f"{I1}begin")
-    add(f"{I2}--  g = E_0 b from the upper triangle of E (the lower one is mirrored once per step)")
-    add(f"{I2}for I in 1 .. N loop")
-    add(f"{I3}Gb (P, I) := 0.0;")
-    add(f"{I2}end loop;")
-    add(f"{I2}for L in Idx'Range loop")
-    add(f"{I3}for I in 1 .. Idx (L) loop")
-    add(f"{I4}Gb (P, I) := Gb (P, I) + E (I, Idx (L)) * B (L);")
-    add(f"{I3}end loop;")
-    add(f"{I3}for I in Idx (L) + 1 .. N loop")
-    add(f"{I4}Gb (P, I) := Gb (P, I) + E (Idx (L), I) * B (L);")
-    add(f"{I3}end loop;")
-    add(f"{I2}end loop;")
-    add(f"{I2}--  U = g + the deferred updates' terms times b")
-    add(f"{I2}for I in 1 .. N loop")
-    add(f"{I3}U (I) := Gb (P, I);")
-    add(f"{I2}end loop;")
-    add(f"{I2}for J in 1 .. P - 1 loop")
-    if rank2:
-        add(f"{I3}Dz := 0.0;")
-        add(f"{I3}Dw := 0.0;")
-        add(f"{I3}for L in Idx'Range loop")
-        add(f"{I4}Dz := Dz + Xb (J, Idx (L)) * B (L);")
-        add(f"{I4}Dw := Dw + Wb (J, Idx (L)) * B (L);")
-        add(f"{I3}end loop;")
-        add(f"{I3}for I in 1 .. N loop")
-        add(f"{I4}U (I) := U (I) + (Dz * Wb (J, I) + Dw * Xb (J, I));")
-        add(f"{I3}end loop;")
-    else:
-        add(f"{I3}D := 0.0;")
-        add(f"{I3}for L in Idx'Range loop")
-        add(f"{I4}D := D + Xb (J, Idx (L)) * B (L);")
-        add(f"{I3}end loop;")
-        add(f"{I3}D := D * Cb (J);")
-        add(f"{I3}for I in 1 .. N loop")
-        add(f"{I4}U (I) := U (I) + D * Xb (J, I);")
-        add(f"{I3}end loop;")
-    add(f"{I2}end loop;")
-    add(f"{I2}S2 := 0.0;")
-    add(f"{I2}Gbb := 0.0;")
-    add(f"{I2}for L in Idx'Range loop")
-    add(f"{I3}S2 := S2 + B (L) * U (Idx (L));")
-    add(f"{I3}Gbb := Gbb + B (L) * Gb (P, Idx (L));")
-    add(f"{I2}end loop;")
-    add(f"{I2}if P > 1 and then Gbb > {_num(SHRINK_LIMIT)} * S2 then  --  E shrank too far in b's direction: apply the block first")
-    add(f"{I3}Flush_Updates;")
-    add(f"{I3}return Update (Idx, B, Alpha2);")
-    add(f"{I2}end if;")
-    add(f"{I2}Kd := S2 + Alpha2;")
-    add(f"{I2}if not (Kd > 0.0) then  --  U = 0: every form leaves E unchanged")
-    add(f"{I3}return (if S2 > 0.0 then Sqrt (S2) else 0.0);")
-    add(f"{I2}end if;")
-    add(f"{I2}Kh := (1.0 + {_num(beta)}) * S2 + Alpha2;")
-    add(f"{I2}for I in 1 .. N loop")
-    add(f"{I3}Wb (P, I) := U (I) / Kh;")
-    add(f"{I2}end loop;")
-    if rank2:
-        add(f"{I2}for L in Consider_Index'Range loop")
-        add(f"{I3}Wb (P, Consider_Index (L)) := 0.0;")
-        add(f"{I2}end loop;")
-        add(f"{I2}for I in 1 .. N loop")
-        add(f"{I3}Xb (P, I) := 0.5 * Kd * Wb (P, I) - U (I);")
-        add(f"{I2}end loop;")
-    else:
-        add(f"{I2}for I in 1 .. N loop")
-        add(f"{I3}Xb (P, I) := U (I);")
-        add(f"{I2}end loop;")
-        coef = {
-            "optimal": "-1.0 / Kd",
-            "reduced": "((Kd / Kh - 1.0) * (Kd / Kh - 1.0) - 1.0) / Kd",
-            "joseph": "(Kd / Kh - 2.0) / Kh",
-            "shepperd": "-1.0 / Kd + Kd * (1.0 / Kh - 1.0 / Kd) * (1.0 / Kh - 1.0 / Kd)",
-        }[form]
-        add(f"{I2}Cb (P) := {coef};  --  {form}")
-    add(f"{I2}Q := 0;")
-    add(f"{I2}for L in Idx'Range loop")
-    add(f"{I3}Q := Q + 1;")
-    add(f"{I3}Bidx (P, Q) := Idx (L);")
-    add(f"{I3}Bval (P, Q) := B (L);")
-    add(f"{I2}end loop;")
-    add(f"{I2}Bnum (P) := Q;")
-    add(f"{I2}Ab (P) := Alpha2;")
-    add(f"{I2}Npend := P;")
-    add(f"{I2}if Npend = Kb then")
-    add(f"{I3}Flush_Updates;")
-    add(f"{I2}end if;")
-    add(f"{I2}return (if S2 > 0.0 then Sqrt (S2) else 0.0);  --  a rounding-negative s2 reads as 0")
-    add(f"{I1}end Update;")
-    add("")
-    return out
-
-
 def _range_label(blk: MatrixBlock, which: str) -> str:
     m, k = blk.shape
     return f"{which}({blk.row0 + 1}..{blk.row0 + m}, {blk.col0 + 1}..{blk.col0 + k}): {ada_comment(blk.label)}"
@@ -552,8 +358,7 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Group_Last State_Group E F Q Nominal_Init Nominal_At Dynamics_Init Dynamics_At Mul_F Add_Q Tile
     Symmetric_Sum Mirror FX Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
     F0s Fms Q0s Qms Q1s Om Am Sg Qd X1 X2 P2 P4 P5 Bd_Mul Bd_Mul_Bd Bd_Norm
-    Wh Consider_Index Lower_Stale Update Kb Nb_Max U_Tile Index_Matrix Gb Wb Xb Cb Ab Bval Bidx Bnum Npend
-    Gbb Flush_Updates N_Meas_Records Log_Measurement No_Index No_B Sched_Next
+    Wh Consider_Index Lower_Stale Update N_Meas_Records Log_Measurement No_Index No_B Sched_Next
     Measurements_At Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
     Write_Header Run Mission Mission_Simulation Lincov_Runtime""".split()
@@ -1254,7 +1059,83 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     beta = m.underweighting
     cons_idx = [i + 1 for i, c in enumerate(m.consider) if c]
     if m.measurements:
-        L.extend(_blocked_update_lines(m, cons_idx))
+        form = m.update
+        add(f"{I1}--  ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero")
+        add(f"{I1}--  entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2)")
+        add(f"{I1}U : Real_Array (1 .. N) := (others => 0.0);")
+        if form == "shepperd":
+            add(f"{I1}W, Wh : Real_Array (1 .. N) := (others => 0.0);")
+        elif form == "joseph":
+            add(f"{I1}Wh : Real_Array (1 .. N) := (others => 0.0);")
+        elif form == "optimal":
+            add(f"{I1}W : Real_Array (1 .. N) := (others => 0.0);")
+        if cons_idx and form in ("joseph", "shepperd"):
+            add(f"{I1}Consider_Index : constant Index_Array := {_agg([str(i) for i in cons_idx])};")
+        add(f"{I1}Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only")
+        add(f"{I1}function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is")
+        add(f"{I2}S2, Kd : Long_Float;")
+        if form in ("joseph", "shepperd", "reduced"):
+            add(f"{I2}Kh : Long_Float;")
+        if form == "reduced":
+            add(f"{I2}Cr : Long_Float;")
+        add(f"{I1}begin")
+        add(f"{I2}--  U = E b from the upper triangle of E (the lower one is mirrored once per step)")
+        add(f"{I2}U := (others => 0.0);")
+        add(f"{I2}for L in Idx'Range loop")
+        add(f"{I3}for I in 1 .. Idx (L) loop")
+        add(f"{I4}U (I) := U (I) + E (I, Idx (L)) * B (L);")
+        add(f"{I3}end loop;")
+        add(f"{I3}for I in Idx (L) + 1 .. N loop")
+        add(f"{I4}U (I) := U (I) + E (Idx (L), I) * B (L);")
+        add(f"{I3}end loop;")
+        add(f"{I2}end loop;")
+        add(f"{I2}S2 := 0.0;")
+        add(f"{I2}for L in Idx'Range loop")
+        add(f"{I3}S2 := S2 + B (L) * U (Idx (L));")
+        add(f"{I2}end loop;")
+        add(f"{I2}Kd := S2 + Alpha2;")
+        add(f"{I2}if not (Kd > 0.0) then  --  U = 0: every form leaves E unchanged")
+        add(f"{I3}return (if S2 > 0.0 then Sqrt (S2) else 0.0);")
+        add(f"{I2}end if;")
+        add(f"{I2}Lower_Stale := True;")
+        if form == "optimal":
+            add(f"{I2}--  optimal: E <- E - w U', w = U / k")
+            add(f"{I2}for I in 1 .. N loop")
+            add(f"{I3}W (I) := U (I) / Kd;")
+            add(f"{I2}end loop;")
+            upd = "E (I, J) - W (I) * U (J)"
+        else:
+            add(f"{I2}--  underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0")
+            add(f"{I2}Kh := (1.0 + {_num(beta)}) * S2 + Alpha2;")
+            if form == "reduced":
+                add(f"{I2}--  reduced: E <- E + [((k / kh) - 1)^2 - 1] / k U U' (no consider states)")
+                add(f"{I2}Cr := (((Kd / Kh) - 1.0) * ((Kd / Kh) - 1.0) - 1.0) / Kd;")
+                upd = "E (I, J) + Cr * U (I) * U (J)"
+            else:
+                add(f"{I2}for I in 1 .. N loop")
+                if form == "shepperd":
+                    add(f"{I3}W (I) := U (I) / Kd;")
+                add(f"{I3}Wh (I) := U (I) / Kh;")
+                add(f"{I2}end loop;")
+                if cons_idx:
+                    add(f"{I2}for L in Consider_Index'Range loop")
+                    add(f"{I3}Wh (Consider_Index (L)) := 0.0;")
+                    add(f"{I2}end loop;")
+                if form == "shepperd":
+                    add(f"{I2}--  Shepperd: E <- E - k w w' + k (w_hat - w)(w_hat - w)' (thesis 2.5.2)")
+                    upd = "E (I, J) - Kd * W (I) * W (J) + Kd * (Wh (I) - W (I)) * (Wh (J) - W (J))"
+                else:
+                    add(f"{I2}--  Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'")
+                    add(f"{I2}--        = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2)")
+                    upd = "E (I, J) - Wh (I) * U (J) - U (I) * Wh (J) + Kd * Wh (I) * Wh (J)"
+        add(f"{I2}for I in 1 .. N loop")
+        add(f"{I3}for J in I .. N loop")
+        add(f"{I4}E (I, J) := {upd};")
+        add(f"{I3}end loop;")
+        add(f"{I2}end loop;")
+        add(f"{I2}return (if S2 > 0.0 then Sqrt (S2) else 0.0);  --  a rounding-negative s2 reads as 0")
+        add(f"{I1}end Update;")
+        add("")
         add(f"{I1}N_Meas_Records : Natural := 0;")
         add(f"{I1}procedure Log_Measurement (T : Long_Float; Meas : Natural; Taken : Boolean; Residual_Sigma : Long_Float) is")
         add(f"{I1}begin")
@@ -1584,7 +1465,6 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     add(f"{I3}Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1")
     add(f"{I3}Measurements_At (T1);")
     if m.measurements:
-        add(f"{I3}Flush_Updates;  --  the time's deferred updates (SEMANTICS \"Blocked updates\")")
         add(f"{I3}if Lower_Stale then  --  E <- symmetric again")
         add(f"{I4}Mirror (E);")
         add(f"{I4}Lower_Stale := False;")

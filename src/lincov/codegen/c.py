@@ -19,7 +19,6 @@ import re
 from sympy.printing.c import C99CodePrinter
 
 from lincov.codegen.model import CodegenError, CodeModel, MatrixBlock
-from lincov.model.blocking import SHRINK_LIMIT, update_block_size
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
 
@@ -982,7 +981,64 @@ def print_program(model: CodeModel, version: str = "") -> str:
     beta = m.underweighting
     cons_idx = [i for i, c in enumerate(m.consider) if c]
     if m.measurements:
-        L.extend(_blocked_update_lines(m, cons_idx))
+        add("/* ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero")
+        add(" * entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) ---- */")
+        add("static double U[N], w[N], wh[N];")
+        add("static int lower_stale; /* updates write the upper triangle of E only */")
+        if cons_idx:
+            add("static const int consider_index[] = {" + ", ".join(map(str, cons_idx)) + "};")
+        add("static double update(const int *idx, const double *b, int nb, double alpha2)")
+        add("{")
+        add(f"{INDENT}int i, j, q;")
+        add(f"{INDENT}double s2 = 0.0, k;")
+        add(f"{INDENT}/* U = E b from the upper triangle of E (the lower one is mirrored once per step) */")
+        add(f"{INDENT}for (i = 0; i < N; ++i) U[i] = 0.0;")
+        add(f"{INDENT}for (q = 0; q < nb; ++q) {{")
+        add(f"{INDENT}{INDENT}const int c = idx[q];")
+        add(f"{INDENT}{INDENT}const double bq = b[q];")
+        add(f"{INDENT}{INDENT}for (i = 0; i <= c; ++i) U[i] += E[i][c] * bq;")
+        add(f"{INDENT}{INDENT}for (i = c + 1; i < N; ++i) U[i] += E[c][i] * bq;")
+        add(f"{INDENT}}}")
+        add(f"{INDENT}for (q = 0; q < nb; ++q) s2 += b[q] * U[idx[q]];")
+        add(f"{INDENT}k = s2 + alpha2;")
+        add(f"{INDENT}if (!(k > 0.0)) return s2 > 0.0 ? sqrt(s2) : 0.0; /* U = 0: every form leaves E unchanged */")
+        add(f"{INDENT}lower_stale = 1;")
+        form = m.update
+        if form == "optimal":
+            add(f"{INDENT}/* optimal: E <- E - w U', w = U / k */")
+            add(f"{INDENT}for (i = 0; i < N; ++i) w[i] = U[i] / k;")
+            add(f"{INDENT}for (i = 0; i < N; ++i)")
+            add(f"{INDENT}{INDENT}for (j = i; j < N; ++j) E[i][j] = E[i][j] - w[i] * U[j];")
+            add(f"{INDENT}(void)wh;")
+        else:
+            add(f"{INDENT}{{")
+            add(f"{INDENT}{INDENT}/* underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0 */")
+            add(f"{INDENT}{INDENT}const double kh = (1.0 + {_num(beta)}) * s2 + alpha2;")
+            if form == "reduced":
+                add(f"{INDENT}{INDENT}/* reduced: E <- E + [((k / kh) - 1)^2 - 1] / k U U' (no consider states) */")
+                add(f"{INDENT}{INDENT}const double c = (((k / kh) - 1.0) * ((k / kh) - 1.0) - 1.0) / k;")
+                add(f"{INDENT}{INDENT}for (i = 0; i < N; ++i)")
+                add(f"{INDENT}{INDENT}{INDENT}for (j = i; j < N; ++j) E[i][j] = E[i][j] + c * U[i] * U[j];")
+                add(f"{INDENT}{INDENT}(void)w; (void)wh;")
+            else:
+                add(f"{INDENT}{INDENT}for (i = 0; i < N; ++i) {{ w[i] = U[i] / k; wh[i] = U[i] / kh; }}")
+                if cons_idx:
+                    add(f"{INDENT}{INDENT}for (q = 0; q < (int)(sizeof consider_index / sizeof consider_index[0]); ++q) wh[consider_index[q]] = 0.0;")
+                if form == "shepperd":
+                    add(f"{INDENT}{INDENT}/* Shepperd: E <- E - k w w' + k (w_hat - w)(w_hat - w)' (thesis 2.5.2) */")
+                    add(f"{INDENT}{INDENT}for (i = 0; i < N; ++i)")
+                    add(f"{INDENT}{INDENT}{INDENT}for (j = i; j < N; ++j)")
+                    add(f"{INDENT}{INDENT}{INDENT}{INDENT}E[i][j] = E[i][j] - k * w[i] * w[j] + k * (wh[i] - w[i]) * (wh[j] - w[j]);")
+                else:
+                    add(f"{INDENT}{INDENT}/* Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'")
+                    add(f"{INDENT}{INDENT} *       = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2) */")
+                    add(f"{INDENT}{INDENT}for (i = 0; i < N; ++i)")
+                    add(f"{INDENT}{INDENT}{INDENT}for (j = i; j < N; ++j)")
+                    add(f"{INDENT}{INDENT}{INDENT}{INDENT}E[i][j] = E[i][j] - wh[i] * U[j] - U[i] * wh[j] + k * wh[i] * wh[j];")
+            add(f"{INDENT}}}")
+        add(f"{INDENT}return s2 > 0.0 ? sqrt(s2) : 0.0; /* a rounding-negative s2 reads as 0 */")
+        add("}")
+        add("")
         add("static uint64_t n_meas_records;")
         add("static void log_measurement(double t, int meas, int taken, double residual_sigma)")
         add("{")
@@ -1276,7 +1332,6 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}{INDENT}propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */")
     add(f"{INDENT}{INDENT}measurements_at(t1);")
     if m.measurements:
-        add(f"{INDENT}{INDENT}flush_updates(); /* the time's deferred updates (SEMANTICS \"Blocked updates\") */")
         add(f"{INDENT}{INDENT}if (lower_stale) {{ mirror(E); lower_stale = 0; }} /* E <- symmetric again */")
     if every is None:
         add(f"{INDENT}{INDENT}output_at(t1); /* every step */")
@@ -1304,150 +1359,6 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}return 0;")
     add("}")
     return "\n".join(L) + "\n"
-
-
-def _blocked_update_lines(m: CodeModel, cons_idx: list[int]) -> list[str]:
-    """The scalar update of every form, deferred and applied in blocks (docs/SEMANTICS.md "Blocked
-    updates"; the numpy engine's ``BlockedUpdate``): ``update`` forms U_j = E_{j-1} b_j from the
-    block's start E_0 plus the earlier updates' terms, ``flush_updates`` applies the block as the
-    product of its Joseph steps, a rank-2k update of E's upper triangle in column tiles."""
-    I1, I2, I3, I4 = INDENT, INDENT * 2, INDENT * 3, INDENT * 4
-    form, beta = m.update, m.underweighting
-    rank2 = bool(cons_idx)
-    kb = update_block_size(len(m.state_names))
-    nbmax = max([len(mm.sensitivity) for mm in m.measurements] + [1])
-    out = [
-        "/* ---- scalar measurement updates (thesis 2.3.2, 2.5.2; SEMANTICS.md \"Scalar update\"), deferred and",
-        " * applied in blocks of up to KB (SEMANTICS.md \"Blocked updates\"): with E_0 = E at the block's start,",
-        " * U_j = E_{j-1} b_j = E_0 b_j + the earlier updates' terms times b_j; s2 = b' U; k = s2 + alpha2;",
-        " * w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  Each form's change of E is",
-        (" * Y Z' + Z Y' (Y = w_hat, Z = -U + (k/2) w_hat: E - w_hat U' - U w_hat' + k w_hat w_hat')" if rank2 else
-         " * c U U' (c of the form: optimal -1/k, reduced ((k/kh - 1)^2 - 1)/k, joseph (k/kh - 2)/kh, shepperd"
-         " -1/k + k (1/kh - 1/k)^2)"),
-        " * A block is applied as the product of its Joseph steps: A_p...A_1 = I - V B' with A_j = I - w_hat_j b_j',",
-        " * E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B.  A block ends before an update whose",
-        f" * b' E_0 b exceeds {_num(SHRINK_LIMIT)} s2 (E has shrunk that far in b's direction: it sees the block applied) ---- */",
-        f"#define KB {kb}",
-        f"#define NBMAX {nbmax}",
-        "#define UTILE 64 /* columns of E per pass of a block */",
-        "static double U[N], Gb[KB][N], Wb[KB][N], Xb[KB][N], cb[KB], ab[KB], bval[KB][NBMAX];",
-        "static int bidx[KB][NBMAX], bnum[KB], npend;",
-        "static int lower_stale; /* updates write the upper triangle of E only */",
-    ]
-    if rank2:
-        out.append("static const int consider_index[] = {" + ", ".join(map(str, cons_idx)) + "};")
-    add = out.append
-    add("static void flush_updates(void)")
-    add("{")
-    add(f"{I1}static double Lm[KB][KB], M[KB][KB];")
-    add(f"{I1}int i, j, q, r, c, c0, c1;")
-    add(f"{I1}const int p = npend;")
-    add(f"{I1}if (p == 0) return;")
-    add(f"{I1}npend = 0;")
-    add(f"{I1}lower_stale = 1;")
-    add(f"{I1}/* Lm[i][j] = b_i' w_j (i > j); M = (B' G + G' B)/4 + diag(alpha2)/2 */")
-    add(f"{I1}for (i = 0; i < p; ++i)")
-    add(f"{I2}for (j = 0; j < p; ++j) {{")
-    add(f"{I3}double sl = 0.0, sg = 0.0, sh = 0.0;")
-    add(f"{I3}for (q = 0; q < bnum[i]; ++q) {{ sl += bval[i][q] * Wb[j][bidx[i][q]]; sg += bval[i][q] * Gb[j][bidx[i][q]]; }}")
-    add(f"{I3}for (q = 0; q < bnum[j]; ++q) sh += bval[j][q] * Gb[i][bidx[j][q]];")
-    add(f"{I3}Lm[i][j] = sl;")
-    add(f"{I3}M[i][j] = 0.25 * (sg + sh) + (i == j ? 0.5 * ab[i] : 0.0);")
-    add(f"{I2}}}")
-    add(f"{I1}/* V = W (I + tril(B'W, -1))^-1: v_j = w_j - sum_(i>j) Lm[i][j] v_i (in place, j descending) */")
-    add(f"{I1}for (j = p - 2; j >= 0; --j)")
-    add(f"{I2}for (i = j + 1; i < p; ++i) {{")
-    add(f"{I3}const double l = Lm[i][j];")
-    add(f"{I3}for (r = 0; r < N; ++r) Wb[j][r] -= l * Wb[i][r];")
-    add(f"{I2}}}")
-    add(f"{I1}/* H_i = sum_j M[i][j] v_j - g_i (into Xb) */")
-    add(f"{I1}for (i = 0; i < p; ++i) {{")
-    add(f"{I2}for (r = 0; r < N; ++r) Xb[i][r] = -Gb[i][r];")
-    add(f"{I2}for (j = 0; j < p; ++j) {{")
-    add(f"{I3}const double mij = M[i][j];")
-    add(f"{I3}for (r = 0; r < N; ++r) Xb[i][r] += mij * Wb[j][r];")
-    add(f"{I2}}}")
-    add(f"{I1}}}")
-    add(f"{I1}/* E += sum_i v_i h_i' + h_i v_i' on the upper triangle, a tile of columns at a time */")
-    add(f"{I1}for (c0 = 0; c0 < N; c0 += UTILE) {{")
-    add(f"{I2}c1 = c0 + UTILE < N ? c0 + UTILE : N;")
-    add(f"{I2}for (r = 0; r < c1; ++r) {{")
-    add(f"{I3}double *Er = E[r];")
-    add(f"{I3}const int cs = r > c0 ? r : c0;")
-    add(f"{I3}for (i = 0; i + 4 <= p; i += 4) {{ /* four updates per pass over the row */")
-    add(f"{I4}const double a0 = Wb[i][r], b0 = Xb[i][r], a1 = Wb[i + 1][r], b1 = Xb[i + 1][r];")
-    add(f"{I4}const double a2 = Wb[i + 2][r], b2 = Xb[i + 2][r], a3 = Wb[i + 3][r], b3 = Xb[i + 3][r];")
-    add(f"{I4}const double *v0 = Wb[i], *h0 = Xb[i], *v1 = Wb[i + 1], *h1 = Xb[i + 1];")
-    add(f"{I4}const double *v2 = Wb[i + 2], *h2 = Xb[i + 2], *v3 = Wb[i + 3], *h3 = Xb[i + 3];")
-    add(f"{I4}for (c = cs; c < c1; ++c)")
-    add(f"{I4}{I1}Er[c] += ((a0 * h0[c] + b0 * v0[c]) + (a1 * h1[c] + b1 * v1[c])) + ((a2 * h2[c] + b2 * v2[c]) + (a3 * h3[c] + b3 * v3[c]));")
-    add(f"{I3}}}")
-    add(f"{I3}for (; i < p; ++i) {{")
-    add(f"{I4}const double vr = Wb[i][r], hr = Xb[i][r];")
-    add(f"{I4}const double *vi = Wb[i], *hi = Xb[i];")
-    add(f"{I4}for (c = cs; c < c1; ++c) Er[c] += vr * hi[c] + hr * vi[c];")
-    add(f"{I3}}}")
-    add(f"{I2}}}")
-    add(f"{I1}}}")
-    add("}")
-    add("static double update(const int *idx, const double *b, int nb, double alpha2)")
-    add("{")
-    add(f"{I1}int i, j, q;")
-    add(f"{I1}const int p = npend;")
-    add(f"{I1}double s2 = 0.0, gb = 0.0, k, kh;")
-    add(f"{I1}double *g = Gb[p];")
-    add(f"{I1}/* g = E_0 b from the upper triangle of E (the lower one is mirrored once per step) */")
-    add(f"{I1}for (i = 0; i < N; ++i) g[i] = 0.0;")
-    add(f"{I1}for (q = 0; q < nb; ++q) {{")
-    add(f"{I2}const int c = idx[q];")
-    add(f"{I2}const double bq = b[q];")
-    add(f"{I2}for (i = 0; i <= c; ++i) g[i] += E[i][c] * bq;")
-    add(f"{I2}for (i = c + 1; i < N; ++i) g[i] += E[c][i] * bq;")
-    add(f"{I1}}}")
-    add(f"{I1}/* U = g + the deferred updates' terms times b */")
-    add(f"{I1}for (i = 0; i < N; ++i) U[i] = g[i];")
-    add(f"{I1}for (j = 0; j < p; ++j) {{")
-    if rank2:
-        add(f"{I2}double dz = 0.0, dw = 0.0;")
-        add(f"{I2}for (q = 0; q < nb; ++q) {{ dz += Xb[j][idx[q]] * b[q]; dw += Wb[j][idx[q]] * b[q]; }}")
-        add(f"{I2}for (i = 0; i < N; ++i) U[i] += dz * Wb[j][i] + dw * Xb[j][i];")
-    else:
-        add(f"{I2}double d = 0.0;")
-        add(f"{I2}for (q = 0; q < nb; ++q) d += Xb[j][idx[q]] * b[q];")
-        add(f"{I2}d *= cb[j];")
-        add(f"{I2}for (i = 0; i < N; ++i) U[i] += d * Xb[j][i];")
-    add(f"{I1}}}")
-    add(f"{I1}for (q = 0; q < nb; ++q) {{ s2 += b[q] * U[idx[q]]; gb += b[q] * g[idx[q]]; }}")
-    add(f"{I1}if (p > 0 && gb > {_num(SHRINK_LIMIT)} * s2) {{ /* E shrank too far in b's direction: apply the block first */")
-    add(f"{I2}flush_updates();")
-    add(f"{I2}return update(idx, b, nb, alpha2);")
-    add(f"{I1}}}")
-    add(f"{I1}k = s2 + alpha2;")
-    add(f"{I1}if (!(k > 0.0)) return s2 > 0.0 ? sqrt(s2) : 0.0; /* U = 0: every form leaves E unchanged */")
-    add(f"{I1}kh = (1.0 + {_num(beta)}) * s2 + alpha2;")
-    add(f"{I1}for (i = 0; i < N; ++i) Wb[p][i] = U[i] / kh;")
-    if rank2:
-        add(f"{I1}for (q = 0; q < (int)(sizeof consider_index / sizeof consider_index[0]); ++q) Wb[p][consider_index[q]] = 0.0;")
-        add(f"{I1}for (i = 0; i < N; ++i) Xb[p][i] = 0.5 * k * Wb[p][i] - U[i];")
-        add(f"{I1}cb[p] = 0.0;")
-    else:
-        add(f"{I1}for (i = 0; i < N; ++i) Xb[p][i] = U[i];")
-        coef = {
-            "optimal": "-1.0 / k",
-            "reduced": "((k / kh - 1.0) * (k / kh - 1.0) - 1.0) / k",
-            "joseph": "(k / kh - 2.0) / kh",
-            "shepperd": "-1.0 / k + k * (1.0 / kh - 1.0 / k) * (1.0 / kh - 1.0 / k)",
-        }[form]
-        add(f"{I1}cb[p] = {coef}; /* {form} */")
-    add(f"{I1}for (q = 0; q < nb; ++q) {{ bidx[p][q] = idx[q]; bval[p][q] = b[q]; }}")
-    add(f"{I1}bnum[p] = nb;")
-    add(f"{I1}ab[p] = alpha2;")
-    add(f"{I1}npend = p + 1;")
-    add(f"{I1}if (npend == KB) flush_updates();")
-    add(f"{I1}return s2 > 0.0 ? sqrt(s2) : 0.0; /* a rounding-negative s2 reads as 0 */")
-    add("}")
-    add("")
-    return out
 
 
 def _constraint_lines(em: _Emitter, mm, indent: str) -> list[str]:

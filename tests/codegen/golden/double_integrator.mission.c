@@ -183,111 +183,36 @@ static void propagate(double t0, double t1)
     for (i = 0; i < N; ++i) for (j = 0; j < N; ++j) E[i][j] = E[i][j] + dt / 6.0 * (Kacc[i][j] + K[i][j]);
 }
 
-/* ---- scalar measurement updates (thesis 2.3.2, 2.5.2; SEMANTICS.md "Scalar update"), deferred and
- * applied in blocks of up to KB (SEMANTICS.md "Blocked updates"): with E_0 = E at the block's start,
- * U_j = E_{j-1} b_j = E_0 b_j + the earlier updates' terms times b_j; s2 = b' U; k = s2 + alpha2;
- * w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  Each form's change of E is
- * c U U' (c of the form: optimal -1/k, reduced ((k/kh - 1)^2 - 1)/k, joseph (k/kh - 2)/kh, shepperd -1/k + k (1/kh - 1/k)^2)
- * A block is applied as the product of its Joseph steps: A_p...A_1 = I - V B' with A_j = I - w_hat_j b_j',
- * E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B.  A block ends before an update whose
- * b' E_0 b exceeds 100.0 s2 (E has shrunk that far in b's direction: it sees the block applied) ---- */
-#define KB 4
-#define NBMAX 1
-#define UTILE 64 /* columns of E per pass of a block */
-static double U[N], Gb[KB][N], Wb[KB][N], Xb[KB][N], cb[KB], ab[KB], bval[KB][NBMAX];
-static int bidx[KB][NBMAX], bnum[KB], npend;
+/* ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero
+ * entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) ---- */
+static double U[N], w[N], wh[N];
 static int lower_stale; /* updates write the upper triangle of E only */
-static void flush_updates(void)
-{
-    static double Lm[KB][KB], M[KB][KB];
-    int i, j, q, r, c, c0, c1;
-    const int p = npend;
-    if (p == 0) return;
-    npend = 0;
-    lower_stale = 1;
-    /* Lm[i][j] = b_i' w_j (i > j); M = (B' G + G' B)/4 + diag(alpha2)/2 */
-    for (i = 0; i < p; ++i)
-        for (j = 0; j < p; ++j) {
-            double sl = 0.0, sg = 0.0, sh = 0.0;
-            for (q = 0; q < bnum[i]; ++q) { sl += bval[i][q] * Wb[j][bidx[i][q]]; sg += bval[i][q] * Gb[j][bidx[i][q]]; }
-            for (q = 0; q < bnum[j]; ++q) sh += bval[j][q] * Gb[i][bidx[j][q]];
-            Lm[i][j] = sl;
-            M[i][j] = 0.25 * (sg + sh) + (i == j ? 0.5 * ab[i] : 0.0);
-        }
-    /* V = W (I + tril(B'W, -1))^-1: v_j = w_j - sum_(i>j) Lm[i][j] v_i (in place, j descending) */
-    for (j = p - 2; j >= 0; --j)
-        for (i = j + 1; i < p; ++i) {
-            const double l = Lm[i][j];
-            for (r = 0; r < N; ++r) Wb[j][r] -= l * Wb[i][r];
-        }
-    /* H_i = sum_j M[i][j] v_j - g_i (into Xb) */
-    for (i = 0; i < p; ++i) {
-        for (r = 0; r < N; ++r) Xb[i][r] = -Gb[i][r];
-        for (j = 0; j < p; ++j) {
-            const double mij = M[i][j];
-            for (r = 0; r < N; ++r) Xb[i][r] += mij * Wb[j][r];
-        }
-    }
-    /* E += sum_i v_i h_i' + h_i v_i' on the upper triangle, a tile of columns at a time */
-    for (c0 = 0; c0 < N; c0 += UTILE) {
-        c1 = c0 + UTILE < N ? c0 + UTILE : N;
-        for (r = 0; r < c1; ++r) {
-            double *Er = E[r];
-            const int cs = r > c0 ? r : c0;
-            for (i = 0; i + 4 <= p; i += 4) { /* four updates per pass over the row */
-                const double a0 = Wb[i][r], b0 = Xb[i][r], a1 = Wb[i + 1][r], b1 = Xb[i + 1][r];
-                const double a2 = Wb[i + 2][r], b2 = Xb[i + 2][r], a3 = Wb[i + 3][r], b3 = Xb[i + 3][r];
-                const double *v0 = Wb[i], *h0 = Xb[i], *v1 = Wb[i + 1], *h1 = Xb[i + 1];
-                const double *v2 = Wb[i + 2], *h2 = Xb[i + 2], *v3 = Wb[i + 3], *h3 = Xb[i + 3];
-                for (c = cs; c < c1; ++c)
-                    Er[c] += ((a0 * h0[c] + b0 * v0[c]) + (a1 * h1[c] + b1 * v1[c])) + ((a2 * h2[c] + b2 * v2[c]) + (a3 * h3[c] + b3 * v3[c]));
-            }
-            for (; i < p; ++i) {
-                const double vr = Wb[i][r], hr = Xb[i][r];
-                const double *vi = Wb[i], *hi = Xb[i];
-                for (c = cs; c < c1; ++c) Er[c] += vr * hi[c] + hr * vi[c];
-            }
-        }
-    }
-}
 static double update(const int *idx, const double *b, int nb, double alpha2)
 {
     int i, j, q;
-    const int p = npend;
-    double s2 = 0.0, gb = 0.0, k, kh;
-    double *g = Gb[p];
-    /* g = E_0 b from the upper triangle of E (the lower one is mirrored once per step) */
-    for (i = 0; i < N; ++i) g[i] = 0.0;
+    double s2 = 0.0, k;
+    /* U = E b from the upper triangle of E (the lower one is mirrored once per step) */
+    for (i = 0; i < N; ++i) U[i] = 0.0;
     for (q = 0; q < nb; ++q) {
         const int c = idx[q];
         const double bq = b[q];
-        for (i = 0; i <= c; ++i) g[i] += E[i][c] * bq;
-        for (i = c + 1; i < N; ++i) g[i] += E[c][i] * bq;
+        for (i = 0; i <= c; ++i) U[i] += E[i][c] * bq;
+        for (i = c + 1; i < N; ++i) U[i] += E[c][i] * bq;
     }
-    /* U = g + the deferred updates' terms times b */
-    for (i = 0; i < N; ++i) U[i] = g[i];
-    for (j = 0; j < p; ++j) {
-        double d = 0.0;
-        for (q = 0; q < nb; ++q) d += Xb[j][idx[q]] * b[q];
-        d *= cb[j];
-        for (i = 0; i < N; ++i) U[i] += d * Xb[j][i];
-    }
-    for (q = 0; q < nb; ++q) { s2 += b[q] * U[idx[q]]; gb += b[q] * g[idx[q]]; }
-    if (p > 0 && gb > 100.0 * s2) { /* E shrank too far in b's direction: apply the block first */
-        flush_updates();
-        return update(idx, b, nb, alpha2);
-    }
+    for (q = 0; q < nb; ++q) s2 += b[q] * U[idx[q]];
     k = s2 + alpha2;
     if (!(k > 0.0)) return s2 > 0.0 ? sqrt(s2) : 0.0; /* U = 0: every form leaves E unchanged */
-    kh = (1.0 + 0.0) * s2 + alpha2;
-    for (i = 0; i < N; ++i) Wb[p][i] = U[i] / kh;
-    for (i = 0; i < N; ++i) Xb[p][i] = U[i];
-    cb[p] = (k / kh - 2.0) / kh; /* joseph */
-    for (q = 0; q < nb; ++q) { bidx[p][q] = idx[q]; bval[p][q] = b[q]; }
-    bnum[p] = nb;
-    ab[p] = alpha2;
-    npend = p + 1;
-    if (npend == KB) flush_updates();
+    lower_stale = 1;
+    {
+        /* underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0 */
+        const double kh = (1.0 + 0.0) * s2 + alpha2;
+        for (i = 0; i < N; ++i) { w[i] = U[i] / k; wh[i] = U[i] / kh; }
+        /* Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'
+         *       = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2) */
+        for (i = 0; i < N; ++i)
+            for (j = i; j < N; ++j)
+                E[i][j] = E[i][j] - wh[i] * U[j] - U[i] * wh[j] + k * wh[i] * wh[j];
+    }
     return s2 > 0.0 ? sqrt(s2) : 0.0; /* a rounding-negative s2 reads as 0 */
 }
 
@@ -598,7 +523,6 @@ int main(int argc, char **argv)
         double t0 = grid[k], t1 = grid[k + 1];
         propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */
         measurements_at(t1);
-        flush_updates(); /* the time's deferred updates (SEMANTICS "Blocked updates") */
         if (lower_stale) { mirror(E); lower_stale = 0; } /* E <- symmetric again */
         output_at(t1); /* every step */
         while (c < NCOV && cov_step[c] == k + 1) { covariance_at(t1, k + 1); ++c; }

@@ -166,155 +166,46 @@ package body Mission_Simulation is
       end loop;
    end Propagate;
 
-   --  ---- scalar measurement updates (thesis 2.3.2, 2.5.2; SEMANTICS.md "Scalar update"), deferred
-   --  and applied in blocks of up to Kb (SEMANTICS.md "Blocked updates"): with E_0 = E at the block's
-   --  start, U_j = E_(j-1) b_j = E_0 b_j + the earlier updates' terms times b_j; s2 = b' U;
-   --  k = s2 + alpha2; w_hat = U / ((1 + beta) s2 + alpha2), zero on consider states.  A block is
-   --  the product of its Joseph steps: E <- E_0 - V G' - G V' + V (B' G + diag(alpha2)) V', G = E_0 B,
-   --  V = W (I + tril(B' W, -1))^-1; a block ends before an update whose b' E_0 b exceeds 100.0 s2
-   Kb : constant := 4;
-   Nb_Max : constant := 1;
-   U_Tile : constant := 128;  --  columns of E per pass of a block
-   type Index_Matrix is array (Positive range <>, Positive range <>) of Natural;
+   --  ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero
+   --  entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2)
    U : Real_Array (1 .. N) := (others => 0.0);
-   Gb, Wb, Xb : Matrix (1 .. Kb, 1 .. N) := (others => (others => 0.0));
-   Cb, Ab : Real_Array (1 .. Kb) := (others => 0.0);
-   Bval : Matrix (1 .. Kb, 1 .. Nb_Max) := (others => (others => 0.0));
-   Bidx : Index_Matrix (1 .. Kb, 1 .. Nb_Max) := (others => (others => 1));
-   Bnum : Index_Array (1 .. Kb) := (others => 0);
-   Npend : Natural := 0;
+   Wh : Real_Array (1 .. N) := (others => 0.0);
    Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only
-
-   procedure Flush_Updates is
-      P : constant Natural := Npend;
-      Lm, M : Matrix (1 .. Kb, 1 .. Kb);
-      Sl, Sg, Sh, Vr, Hr : Long_Float;
-      C0, C1, Cs : Natural;
-   begin
-      if P = 0 then
-         return;
-      end if;
-      Npend := 0;
-      Lower_Stale := True;
-      --  Lm (I, J) = b_i' w_j (I > J); M = (B' G + G' B)/4 + diag(alpha2)/2
-      for I in 1 .. P loop
-         for J in 1 .. P loop
-            Sl := 0.0;
-            Sg := 0.0;
-            Sh := 0.0;
-            for Q in 1 .. Bnum (I) loop
-               Sl := Sl + Bval (I, Q) * Wb (J, Bidx (I, Q));
-               Sg := Sg + Bval (I, Q) * Gb (J, Bidx (I, Q));
-            end loop;
-            for Q in 1 .. Bnum (J) loop
-               Sh := Sh + Bval (J, Q) * Gb (I, Bidx (J, Q));
-            end loop;
-            Lm (I, J) := Sl;
-            M (I, J) := 0.25 * (Sg + Sh) + (if I = J then 0.5 * Ab (I) else 0.0);
-         end loop;
-      end loop;
-      --  V = W (I + tril(B' W, -1))^-1: v_j = w_j - sum_(i>j) Lm (i, j) v_i (in place, j descending)
-      for J in reverse 1 .. P - 1 loop
-         for I in J + 1 .. P loop
-            for R in 1 .. N loop
-               Wb (J, R) := Wb (J, R) - Lm (I, J) * Wb (I, R);
-            end loop;
-         end loop;
-      end loop;
-      --  H_i = sum_j M (i, j) v_j - g_i (into Xb)
-      for I in 1 .. P loop
-         for R in 1 .. N loop
-            Xb (I, R) := -Gb (I, R);
-         end loop;
-         for J in 1 .. P loop
-            for R in 1 .. N loop
-               Xb (I, R) := Xb (I, R) + M (I, J) * Wb (J, R);
-            end loop;
-         end loop;
-      end loop;
-      --  E += sum_i v_i h_i' + h_i v_i' on the upper triangle, a tile of columns at a time
-      C0 := 1;
-      while C0 <= N loop
-         C1 := Natural'Min (C0 + U_Tile - 1, N);
-         for R in 1 .. C1 loop
-            Cs := Natural'Max (R, C0);
-            for I in 1 .. P loop
-               Vr := Wb (I, R);
-               Hr := Xb (I, R);
-               for C in Cs .. C1 loop
-                  E (R, C) := E (R, C) + (Vr * Xb (I, C) + Hr * Wb (I, C));
-               end loop;
-            end loop;
-         end loop;
-         C0 := C1 + 1;
-      end loop;
-   end Flush_Updates;
-
    function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is
-      P : constant Positive := Npend + 1;
-      S2, Gbb, Kd, Kh, D : Long_Float;
-      Q : Natural;
+      S2, Kd : Long_Float;
+      Kh : Long_Float;
    begin
-      --  g = E_0 b from the upper triangle of E (the lower one is mirrored once per step)
-      for I in 1 .. N loop
-         Gb (P, I) := 0.0;
-      end loop;
+      --  U = E b from the upper triangle of E (the lower one is mirrored once per step)
+      U := (others => 0.0);
       for L in Idx'Range loop
          for I in 1 .. Idx (L) loop
-            Gb (P, I) := Gb (P, I) + E (I, Idx (L)) * B (L);
+            U (I) := U (I) + E (I, Idx (L)) * B (L);
          end loop;
          for I in Idx (L) + 1 .. N loop
-            Gb (P, I) := Gb (P, I) + E (Idx (L), I) * B (L);
-         end loop;
-      end loop;
-      --  U = g + the deferred updates' terms times b
-      for I in 1 .. N loop
-         U (I) := Gb (P, I);
-      end loop;
-      for J in 1 .. P - 1 loop
-         D := 0.0;
-         for L in Idx'Range loop
-            D := D + Xb (J, Idx (L)) * B (L);
-         end loop;
-         D := D * Cb (J);
-         for I in 1 .. N loop
-            U (I) := U (I) + D * Xb (J, I);
+            U (I) := U (I) + E (Idx (L), I) * B (L);
          end loop;
       end loop;
       S2 := 0.0;
-      Gbb := 0.0;
       for L in Idx'Range loop
          S2 := S2 + B (L) * U (Idx (L));
-         Gbb := Gbb + B (L) * Gb (P, Idx (L));
       end loop;
-      if P > 1 and then Gbb > 100.0 * S2 then  --  E shrank too far in b's direction: apply the block first
-         Flush_Updates;
-         return Update (Idx, B, Alpha2);
-      end if;
       Kd := S2 + Alpha2;
       if not (Kd > 0.0) then  --  U = 0: every form leaves E unchanged
          return (if S2 > 0.0 then Sqrt (S2) else 0.0);
       end if;
+      Lower_Stale := True;
+      --  underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0
       Kh := (1.0 + 0.0) * S2 + Alpha2;
       for I in 1 .. N loop
-         Wb (P, I) := U (I) / Kh;
+         Wh (I) := U (I) / Kh;
       end loop;
+      --  Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'
+      --        = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2)
       for I in 1 .. N loop
-         Xb (P, I) := U (I);
+         for J in I .. N loop
+            E (I, J) := E (I, J) - Wh (I) * U (J) - U (I) * Wh (J) + Kd * Wh (I) * Wh (J);
+         end loop;
       end loop;
-      Cb (P) := (Kd / Kh - 2.0) / Kh;  --  joseph
-      Q := 0;
-      for L in Idx'Range loop
-         Q := Q + 1;
-         Bidx (P, Q) := Idx (L);
-         Bval (P, Q) := B (L);
-      end loop;
-      Bnum (P) := Q;
-      Ab (P) := Alpha2;
-      Npend := P;
-      if Npend = Kb then
-         Flush_Updates;
-      end if;
       return (if S2 > 0.0 then Sqrt (S2) else 0.0);  --  a rounding-negative s2 reads as 0
    end Update;
 
@@ -526,7 +417,6 @@ package body Mission_Simulation is
          T1 := Grid (K + 1);
          Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1
          Measurements_At (T1);
-         Flush_Updates;  --  the time's deferred updates (SEMANTICS "Blocked updates")
          if Lower_Stale then  --  E <- symmetric again
             Mirror (E);
             Lower_Stale := False;
