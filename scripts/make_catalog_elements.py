@@ -48,6 +48,50 @@ STANDISH = {
     "uranus": (19.18916464, 0.04725744, 0.77263783, 313.23810451, 170.95427630, 74.01692503),
     "neptune": (30.06992276, 0.00859048, 1.77004347, -55.12002969, 44.96476227, 131.78422574),
 }
+# IAU WGCCRE 2015 north poles at J2000 (T = d = 0), Archinal et al. (2018) Tables 1-2:
+# right ascension alpha0 and declination delta0 (deg) of the ICRF.  Neptune and the Moon
+# carry the report's periodic terms, evaluated at J2000 below.
+POLES = {
+    "sun": (286.13, 63.87),
+    "mercury": (281.0103, 61.4155),
+    "venus": (272.76, 67.16),
+    "earth": (0.0, 90.0),
+    "mars": (317.269202, 54.432516),
+    "jupiter": (268.056595, 64.495303),
+    "saturn": (40.589, 83.537),
+    "uranus": (257.311, -15.175),
+}
+
+
+def neptune_pole() -> tuple[float, float]:
+    """alpha0 = 299.36 + 0.70 sin N, delta0 = 43.46 - 0.51 cos N, N = 357.85 + 52.316 T."""
+    n = math.radians(357.85)
+    return 299.36 + 0.70 * math.sin(n), 43.46 - 0.51 * math.cos(n)
+
+
+def moon_pole() -> tuple[float, float]:
+    """The Moon's pole with the report's E1..E13 terms at d = 0 (only those in alpha0, delta0)."""
+    E = {1: 125.045, 2: 250.089, 3: 260.008, 4: 176.625, 6: 311.589, 7: 134.963, 10: 15.134, 13: 25.053}
+    s = {k: math.sin(math.radians(v)) for k, v in E.items()}
+    c = {k: math.cos(math.radians(v)) for k, v in E.items()}
+    alpha = (269.9949 - 3.8787 * s[1] - 0.1204 * s[2] + 0.0700 * s[3] - 0.0172 * s[4] + 0.0072 * s[6]
+             - 0.0052 * s[10] + 0.0043 * s[13])
+    delta = (66.5392 + 1.5419 * c[1] + 0.0239 * c[2] - 0.0278 * c[3] + 0.0068 * c[4] - 0.0029 * c[6]
+             + 0.0009 * c[7] + 0.0008 * c[10] - 0.0009 * c[13])
+    return alpha, delta
+
+
+def rotation_vector(name: str) -> tuple[float, float, float]:
+    """w = Wdot * (cos d cos a, cos d sin a, sin d), rad/s, in ICRF axes; a negative Wdot
+    (Venus, Uranus) points w to the IAU south pole (the right-hand pole)."""
+    poles = dict(POLES, neptune=neptune_pole(), moon=moon_pole())
+    a, d = (math.radians(x) for x in poles[name])
+    rate = math.radians(W_DOT[name]) / DAY
+    if name == "earth":
+        return (0.0, 0.0, rate)
+    return (rate * math.cos(d) * math.cos(a), rate * math.cos(d) * math.sin(a), rate * math.sin(d))
+
+
 MOON = (0.0549, 218.3164477, 83.3532465, 125.0445479)  # e, L, varpi, Omega [deg]
 
 
@@ -67,6 +111,10 @@ def main() -> None:
     print("rotation rates (rad/s) = Wdot * pi/180 / 86400:")
     for name, w in W_DOT.items():
         print(f"  {name:8s} {math.radians(w) / DAY: .7e}")
+    print("\nrotation vectors (rad/s, ICRF) from the IAU poles:")
+    for name in W_DOT:
+        w = rotation_vector(name)
+        print(f"  {name:8s} rotation: \"[{w[0]:.8e}, {w[1]:.8e}, {w[2]:.8e}] rad/s\"")
     print("\nelements (Standish J2000): argp = varpi - Omega, M = L - varpi, nu from Kepler:")
     for name, (a, e, inc, mean_lon, varpi, node) in STANDISH.items():
         argp = wrap360(varpi - node)

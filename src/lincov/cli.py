@@ -119,6 +119,52 @@ def _si(value: float, unit: str) -> str:
     return f"{value:.6g} {unit}"
 
 
+def _body_tree(mission) -> list[str]:
+    """The central_body tree of a several-body mission, as text (docs/SEMANTICS.md "Bodies"):
+    the root at the inertial origin, every other body on its conic, each platform under its body."""
+    children: dict[str, list[str]] = {}
+    roots = []
+    for b in mission.bodies.values():
+        if b.orbit is None and getattr(b, "ephemeris", None) is None:
+            roots.append(b.name)
+    for b in mission.bodies.values():
+        if b.orbit is not None:
+            children.setdefault(b.orbit.central_body, []).append(b.name)
+        elif getattr(b, "ephemeris", None) is not None and roots:
+            children.setdefault(roots[0], []).append(b.name)
+    on: dict[str, list[str]] = {}
+    for p in mission.platforms.values():
+        body = p.central_body if p.type in ("orbiter", "vehicle") else p.body
+        extra = f", third bodies {', '.join(p.third_bodies)}" if getattr(p, "third_bodies", ()) else ""
+        on.setdefault(body or "", []).append(f"{p.name} ({p.type}{extra})")
+    lines = ["Body tree (inertial axes: ICRF/EME2000 equatorial; each body on a Keplerian conic about its parent, or on its ephemeris):"]
+
+    def walk(name: str, depth: int) -> None:
+        b = mission.bodies[name]
+        pad = "  " * depth
+        if getattr(b, "ephemeris", None) is not None:
+            e = b.ephemeris
+            what = (f"ephemeris {e.kernel or e.file} (NAIF {e.naif_id}), relative to {roots[0]}, "
+                    "from simulation epoch")
+        elif b.orbit is None:
+            what = "inertial origin, at rest"
+        else:
+            o = b.orbit
+            what = (f"conic about {o.central_body}: a = {o.a / 1e3:.6g} km, e = {o.e:.4g}, mu = mu_{o.central_body}"
+                    f" + mu_{name}, elements at the simulation start in {o.axes} axes")
+        lines.append(f"{pad}- {name}: {what}")
+        for p in on.get(name, []):
+            lines.append(f"{pad}    platform {p}")
+        for c in children.get(name, []):
+            walk(c, depth + 1)
+
+    for r in roots:
+        walk(r, 1)
+    if on.get(""):
+        lines.append("  free space: " + ", ".join(on[""]))
+    return lines
+
+
 def _print_summary(console: Console, mission) -> None:
     console.print(Text(mission.name, style="bold") + Text(f"  ({mission.source})"))
     if mission.description:
@@ -130,6 +176,9 @@ def _print_summary(console: Console, mission) -> None:
         orbit = f"about {b.orbit.central_body}, a = {b.orbit.a:.6g} m" if b.orbit else "inertial origin" if len(mission.bodies) > 0 else ""
         bodies.add_row(b.name, f"{b.mu:.6g}", f"{b.radius:.6g}", b.gravity, b.catalog or "", orbit)
     console.print(bodies)
+    if len(mission.bodies) > 1:
+        for line in _body_tree(mission):
+            console.print(line, markup=False, highlight=False)
     platforms = Table(title="Platforms")
     for col in ("platform", "type", "about", "sensors (sensor / implementation)", "consider"):
         platforms.add_column(col)

@@ -116,18 +116,30 @@ def test_catalog_values_match_published_numbers(tmp_path):
     assert bodies["moon"].orbit.i == pytest.approx(math.radians(5.145))  # NASA Moon Fact Sheet
     assert bodies["mars"].radius == pytest.approx(3396190.0)  # IAU WGCCRE 2015
     assert bodies["jupiter"].j2 == pytest.approx(14696.5e-6, rel=1e-4)  # Juno, Iess et al. 2018
-    # WGCCRE 2015 prime-meridian rate of Mars, 350.89198226 deg/day
-    assert bodies["mars"].rotation[2] == pytest.approx(math.radians(350.89198226) / 86400.0, rel=1e-7)
-    # retrograde rotators turn about -z in the catalog's convention
-    assert bodies["venus"].rotation[2] < 0 and bodies["uranus"].rotation[2] < 0
+    # WGCCRE 2015 prime-meridian rates (deg/day) and north poles at J2000 (alpha0, delta0 deg),
+    # Archinal et al. (2018) Tables 1-2; the Moon's and Neptune's with their periodic terms at
+    # J2000 (scripts/make_catalog_elements.py), to the 4 decimals the catalog comments give
+    published = {"sun": (14.1844, 286.13, 63.87), "mercury": (6.1385108, 281.0103, 61.4155),
+                 "venus": (-1.4813688, 272.76, 67.16), "mars": (350.89198226, 317.269202, 54.432516),
+                 "jupiter": (870.536, 268.056595, 64.495303), "saturn": (810.7939024, 40.589, 83.537),
+                 "uranus": (-501.1600928, 257.311, -15.175), "neptune": (536.3128492, 299.3337, 42.9504),
+                 "moon": (13.17635815, 266.8577, 65.6411)}
+    for name, (wdot, ra, dec) in published.items():
+        w = np.asarray(bodies[name].rotation)
+        rate = math.radians(abs(wdot)) / 86400.0
+        assert np.linalg.norm(w) == pytest.approx(rate, rel=1e-7), name
+        pole = np.sign(wdot) * w / np.linalg.norm(w)  # retrograde rotators: w points to the south pole
+        assert math.degrees(math.asin(pole[2])) == pytest.approx(dec, abs=2e-4), name
+        assert math.degrees(math.atan2(pole[1], pole[0])) % 360 == pytest.approx(ra, abs=2e-4), name
     for name in CATALOG_BODIES:
         body = bodies[name]
         assert body.gravity == "point_mass"
-        assert body.rotation[0] == 0.0 and body.rotation[1] == 0.0  # inertial z is each body's pole
+        assert body.flattening == 0.0  # spheres by default: existing numbers kept (catalog.yaml)
         assert body.radius > 0 and body.mu > 0 and body.j2 > 0
         if name != "sun":
             # every orbit is bound and sensible: elliptic, prograde about the ecliptic
             assert 0 <= body.orbit.e < 0.25 and 0 <= body.orbit.i < math.radians(10)
+            assert body.orbit.axes == "ecliptic"
 
 
 def test_constants_are_the_si_definitions(tmp_path):

@@ -30,12 +30,9 @@ MISSIONS = sorted(
      *(ROOT / "tests" / "analysis" / "missions").glob("*.yaml"), *(BENCH / n for n in BENCH_MISSIONS)]
 )
 
-SEVERAL_BODIES = "missions with several bodies are not yet supported"
-#: good missions formulation refuses today -> the reason (a substring of the FormulationError)
-REFUSED = {
-    GOOD / "language_4_bodies.yaml": SEVERAL_BODIES,
-    GOOD / "language_6_platforms.yaml": SEVERAL_BODIES,
-}
+#: good missions formulation refuses today -> the reason (a substring of the FormulationError);
+#: none since several-body missions formulate (issue 13)
+REFUSED: dict = {}
 FORMULATING = [p for p in MISSIONS if p not in REFUSED]
 
 #: the backend parity tests cut a mission to its first MAX_STEPS steps (every formulated

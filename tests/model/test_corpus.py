@@ -48,15 +48,17 @@ def test_good_mission_formulates_and_runs(path):
     np.testing.assert_allclose(v[0], np.diag(np.asarray(problem.P0)), rtol=1e-12, atol=0)
 
 
-@pytest.mark.parametrize("path", sorted(CORPUS.REFUSED), ids=CORPUS.ident)
-def test_refused_mission_is_refused_for_the_listed_reason(path):
+def test_refused_missions_are_refused_for_the_listed_reason():
+    # one test over the list (empty since several-body missions formulate, issue 13), so that
+    # an empty list is not an empty parameter set
     import lincov
 
-    mission = lincov.load(path)  # a good mission: it loads
-    try:
-        lincov.formulate(mission)
-    except FormulationError as exc:
-        assert CORPUS.REFUSED[path] in str(exc), str(exc)
-    else:
-        pytest.fail(f"{CORPUS.ident(path)} formulates now: remove it from REFUSED in tests/missions/mission_corpus.py "
-                    "(the C and Ada parity tests then cover it)")
+    for path in sorted(CORPUS.REFUSED):
+        mission = lincov.load(path)  # a good mission: it loads
+        try:
+            lincov.formulate(mission)
+        except FormulationError as exc:
+            assert CORPUS.REFUSED[path] in str(exc), str(exc)
+        else:
+            pytest.fail(f"{CORPUS.ident(path)} formulates now: remove it from REFUSED in tests/missions/mission_corpus.py "
+                        "(the C and Ada parity tests then cover it)")

@@ -197,11 +197,14 @@ def test_trajectory_must_cover_the_run(tmp_path):
         lincov.formulate(lincov.load(path))
 
 
-def test_several_bodies_not_yet_supported(tmp_path):
+def test_a_second_body_formulates_and_moves(tmp_path):
+    # issue 13: adding the Moon (catalog conic about the Earth) to an Earth mission gives the
+    # Moon signals of its own and leaves the Earth at the origin
     path = _variant(tmp_path, "orbiter_beacon.yaml",
                     lambda s: s.replace("sensors:\n  radio:", "  moon: {}\nsensors:\n  radio:", 1))
-    with pytest.raises(lincov.SpecError, match="several bodies are not yet supported"):
-        lincov.formulate(lincov.load(path))
+    problem = lincov.formulate(lincov.load(path))
+    assert {s.obj for s in problem.signals} >= {"moon"}
+    assert any(tr.name == "moon" for tr in problem.trajectories)
 
 
 def test_given_sensitivity_must_agree_with_the_model(tmp_path):

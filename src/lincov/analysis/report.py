@@ -121,8 +121,11 @@ def summary_problem(problem: Problem, mission=None) -> str:
         [[b.name, f"{b.mu:.6g}", f"{b.radius:.6g}", ", ".join(f"{w:.6g}" for w in b.rotation), b.gravity,
           f"{b.j2:.6g}"] for b in problem.bodies]))
     rows = []
+    kinds = dict(problem.meta.get("platforms", {}) or {})
     for tr in problem.trajectories:
-        body = getattr(tr, "body", "") or "free space"
+        if tr.name not in kinds and any(b.name == tr.name for b in problem.bodies):
+            continue  # a moving body's own trajectory (several bodies)
+        body = (kinds[tr.name][1] if tr.name in kinds else getattr(tr, "body", "")) or "free space"
         states = [g.path for g in problem.groups if g.owner == tr.name]
         rows.append([tr.name, _kind(tr), body, ", ".join(states)])
     parts.append("<h3>Platforms</h3>" + table(["platform", "type", "about", "error states"], rows))

@@ -97,3 +97,30 @@ def potential(r, mu: float, j2: float = 0.0, radius: float = 1.0, pole=(0.0, 0.0
         s = (r @ p) / rn
         U = U * (1.0 - j2 * (radius / rn) ** 2 * 0.5 * (3.0 * s * s - 1.0))
     return U
+
+
+def third_body_acceleration(rho, s, mu: float) -> np.ndarray:
+    """Point-mass perturbation of a third body on a platform, written about its
+    central body (Montenbruck & Gill, *Satellite Orbits*, eq. 3.37; Battin 1987,
+    sec. 8.4): direct term minus the indirect term (the third body's pull on the
+    central body), ``mu [ (s - rho)/|s - rho|^3 - s/|s|^3 ]``.
+
+    ``rho`` the platform and ``s`` the third body, both from the central body
+    (m), (3,) or (N, 3); ``mu`` the third body's GM (m^3/s^2)."""
+    rho = np.asarray(rho, dtype=float)
+    s = np.asarray(s, dtype=float)
+    d = s - rho
+    dn = np.linalg.norm(d, axis=-1, keepdims=True)
+    sn = np.linalg.norm(s, axis=-1, keepdims=True)
+    return mu * (d / dn**3 - s / sn**3)
+
+
+def third_body_gradient(rho, s, mu: float) -> np.ndarray:
+    """d/d rho of :func:`third_body_acceleration`: only the direct term depends on
+    rho, ``mu (3 d d'/|d|^5 - I/|d|^3)`` with ``d = s - rho`` (1/s^2)."""
+    rho = np.asarray(rho, dtype=float)
+    d = np.asarray(s, dtype=float) - rho
+    dn2 = np.sum(d * d, axis=-1)[..., None, None]
+    dn = np.sqrt(dn2)
+    dd = d[..., :, None] * d[..., None, :]
+    return mu / (dn2 * dn) * (3.0 * dd / dn2 - np.eye(3))

@@ -48,3 +48,31 @@ def body_to_inertial(w, t) -> np.ndarray:
     c = np.cos(theta)[..., None, None]
     # Rodrigues: R = I + sin(theta) K + (1 - cos(theta)) K^2
     return eye + s * K + (1.0 - c) * K2
+
+
+def body_axes_at_start(w) -> np.ndarray:
+    """The body-fixed (geographic) axes at t = 0 as columns of a DCM B0, body-fixed ->
+    inertial (docs/SEMANTICS.md "Body rotation").
+
+    z_b lies along the rotation vector ``w`` (the right-hand pole); x_b along the
+    ascending node of the body's equator on the inertial x-y plane, ``unit(z x z_b)``
+    (the IAU's node Q, from which the prime meridian angle W is counted, here with
+    W = 0 at t = 0); y_b = z_b x x_b.  A pole along the inertial z axis (or no
+    rotation) gives the identity, so such a body's frame equals the inertial frame
+    at t = 0; a pole along -z gives x_b = x, z_b = -z.
+    """
+    w = np.asarray(w, dtype=float).reshape(3)
+    n = float(np.sqrt(w @ w))
+    if n == 0.0:
+        return np.eye(3)
+    zb = w / n
+    node = np.array([-zb[1], zb[0], 0.0])  # z x zb
+    nn = float(np.sqrt(node @ node))
+    if nn <= 1e-15:
+        if zb[2] > 0.0:
+            return np.eye(3)
+        xb = np.array([1.0, 0.0, 0.0])
+    else:
+        xb = node / nn
+    yb = np.cross(zb, xb)
+    return np.column_stack([xb, yb, zb])

@@ -12,16 +12,39 @@ from __future__ import annotations
 import numpy as np
 
 
-def geodetic_to_body_fixed(lat, lon, alt, radius: float) -> np.ndarray:
+def geodetic_to_body_fixed(lat, lon, alt, radius: float, flattening: float = 0.0) -> np.ndarray:
     """Body-fixed position (m) of a site at latitude ``lat``, east longitude
     ``lon`` (rad) and altitude ``alt`` (m) above a sphere of ``radius`` (m):
     ``(radius + alt) (cos lat cos lon, cos lat sin lon, sin lat)``.
+
+    With ``flattening`` f > 0 the surface is the ellipsoid of revolution of
+    equatorial radius ``radius`` and polar radius ``radius (1 - f)``, ``lat`` is
+    the geodetic latitude and ``alt`` the height along the ellipsoid normal
+    (Vallado, *Fundamentals of Astrodynamics and Applications*, 4th ed., eq. 3-7;
+    Montenbruck & Gill, *Satellite Orbits*, eq. 5.83): with ``e^2 = f (2 - f)``
+    and ``N = radius / sqrt(1 - e^2 sin^2 lat)``,
+    ``r = ((N + alt) cos lat cos lon, (N + alt) cos lat sin lon, (N (1 - e^2) + alt) sin lat)``.
     Scalars -> (3,); arrays of shape (N,) -> (N, 3)."""
     lat = np.asarray(lat, dtype=float)
     lon = np.asarray(lon, dtype=float)
-    rho = radius + np.asarray(alt, dtype=float)
+    if flattening == 0.0:
+        rho = radius + np.asarray(alt, dtype=float)
+        cl = np.cos(lat)
+        return np.stack([rho * cl * np.cos(lon), rho * cl * np.sin(lon), rho * np.sin(lat)], axis=-1)
+    alt = np.asarray(alt, dtype=float)
+    e2 = flattening * (2.0 - flattening)
+    sl, cl = np.sin(lat), np.cos(lat)
+    N = radius / np.sqrt(1.0 - e2 * sl * sl)
+    return np.stack([(N + alt) * cl * np.cos(lon), (N + alt) * cl * np.sin(lon), (N * (1.0 - e2) + alt) * sl], axis=-1)
+
+
+def geodetic_normal(lat, lon) -> np.ndarray:
+    """Unit outward normal ("up") of the reference ellipsoid at geodetic latitude
+    ``lat`` and longitude ``lon`` (rad), body-fixed: ``(cos lat cos lon, cos lat sin lon, sin lat)``."""
+    lat = np.asarray(lat, dtype=float)
+    lon = np.asarray(lon, dtype=float)
     cl = np.cos(lat)
-    return np.stack([rho * cl * np.cos(lon), rho * cl * np.sin(lon), rho * np.sin(lat)], axis=-1)
+    return np.stack([cl * np.cos(lon), cl * np.sin(lon), np.sin(lat)], axis=-1)
 
 
 def elevation(site_r, target_r, center_r=0.0) -> np.ndarray:

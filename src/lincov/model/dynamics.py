@@ -22,7 +22,7 @@ from lincov import expr as ex
 from lincov.model.expressions import build_in, fail, make_scope
 from lincov.model.layout import Layout
 from lincov.model.problem import Block, T
-from lincov.model.signals import World, gravity_gradient, platform_vector
+from lincov.model.signals import World
 from lincov.spec.mission import ErrorTerm, Manifestation, Mission
 
 
@@ -116,8 +116,9 @@ def formulate_dynamics(mission: Mission, layout: Layout, world: World, signal_sy
         if p.type != "beacon":
             F.add(r, v, sp.ImmutableMatrix(sp.eye(3)), f"{p.name}: e_r' = e_v")
             if p.type in ("orbiter", "vehicle") and p.central_body:
-                G = gravity_gradient(mission.bodies[p.central_body], platform_vector(p.name, "r"))
-                F.add(v, r, G, f"{p.name}: G_R gravity gradient ({mission.bodies[p.central_body].gravity})")
+                G = world.platform_gravity(p.name, gradient=True)
+                extra = f" + third bodies {', '.join(p.third_bodies)}" if p.third_bodies else ""
+                F.add(v, r, G, f"{p.name}: G_R gravity gradient ({mission.bodies[p.central_body].gravity}{extra})")
             if p.process_noise_velocity is not None:
                 Q.add(v, v, sp.ImmutableMatrix(sp.diag(*[sp.Float(q) for q in p.process_noise_velocity])),
                       f"{p.name}: velocity process noise u_v")

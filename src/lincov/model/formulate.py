@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lincov.model.bodies import BodySystem, stage_times
 from lincov.model.dynamics import formulate_dynamics
 from lincov.model.expressions import FormulationError, fail
 from lincov.model.initial import initial_covariance
@@ -17,46 +18,86 @@ from lincov.spec.mission import Mission, Span
 
 
 def _bodies(mission: Mission) -> tuple[Body, ...]:
-    bodies = list(mission.bodies.values())
-    if len(bodies) > 1:
-        fail(bodies[1].span, f"missions with several bodies are not yet supported (found {', '.join(mission.bodies)})",
-             "keep the one body the platforms move about; several bodies come with a later version")
-    return tuple(Body(b.name, b.mu, b.radius, b.atmosphere_height, tuple(b.rotation), b.j2, b.gravity)
-                 for b in bodies)
+    return tuple(Body(b.name, b.mu, b.radius, b.atmosphere_height, tuple(b.rotation), b.j2, b.gravity,
+                      b.flattening, tuple(b.zonals))
+                 for b in mission.bodies.values())
 
 
-def _trajectories(mission: Mission):
-    from lincov.astro.orbits import elements_to_state
-    from lincov.astro.surface import geodetic_to_body_fixed
+def _read_table(p, mission: Mission):
     from lincov.model.trajectory_files import TrajectoryFileError, read_trajectory
 
+    tf = p.trajectory
+    try:
+        data = read_trajectory(tf.file, tf.columns, tf.frame)
+    except TrajectoryFileError as err:
+        # point at the offending row of the data file itself, and say who uses it
+        span = Span(tf.file, err.row, err.column or 1) if err.row else tf.span
+        raise FormulationError([Diagnostic(span, f"trajectory of {p.name}: {err.message}",
+                                           f"the file is named at {tf.span}")]) from None
+    sim = mission.simulation
+    if data.t[0] > sim.start + 1e-9 or data.t[-1] < sim.end - 1e-9:
+        fail(tf.span, f"trajectory of {p.name} covers {data.t[0]:g} s to {data.t[-1]:g} s, the run "
+                      f"{sim.start:g} s to {sim.end:g} s", "extend the file or shorten the simulation")
+    return data
+
+
+def _trajectories(mission: Mission, system: BodySystem, times: np.ndarray):
+    """One nominal trajectory per platform, then one per moving body (several-body
+    missions: FORMULATION.md "Several bodies")."""
+    from lincov.astro.orbits import elements_to_state
+    from lincov.astro.propagation import tabulated_state
+    from lincov.astro.surface import geodetic_to_body_fixed
+
+    ts = stage_times(times)
     out = []
     for p in mission.platforms.values():
         if p.type == "orbiter":
             el = p.elements
             body = mission.bodies[p.central_body]
             r, v = elements_to_state(el.a, el.e, el.i, el.raan, el.argp, el.nu, body.mu)
-            out.append(OrbiterTrajectory(p.name, body.name, tuple(map(float, r)), tuple(map(float, v))))
+            if system.moving(body.name) or p.third_bodies or body.gravity == "zonal":
+                t, R, V, A = system.orbiter_table(body.name, tuple(p.third_bodies), r, v, times)
+                out.append(TabulatedTrajectory(p.name, t, R, V, A, "inertial", None,
+                                               f"orbiter about {body.name} (several bodies)"))
+            else:
+                out.append(OrbiterTrajectory(p.name, body.name, tuple(map(float, r)), tuple(map(float, v))))
         elif p.type == "beacon":
             body = mission.bodies[p.body]
-            rb = geodetic_to_body_fixed(p.latitude, p.longitude, p.altitude, body.radius)
-            out.append(FixedTrajectory(p.name, body.name, tuple(map(float, rb))))
+            site = geodetic_to_body_fixed(p.latitude, p.longitude, p.altitude, body.radius, body.flattening)
+            rb = system.axes0(body.name) @ site  # in the rotating frame aligned with inertial at t = 0
+            if system.moving(body.name):
+                z = np.zeros(3)
+                R, V, A = system.on_body_table(body.name, ts, rb, z, z)
+                out.append(TabulatedTrajectory(p.name, ts, R, V, A, "inertial", None,
+                                               f"beacon on {body.name} (several bodies)"))
+            else:
+                out.append(FixedTrajectory(p.name, body.name, tuple(map(float, rb))))
         else:
             tf = p.trajectory
-            try:
-                data = read_trajectory(tf.file, tf.columns, tf.frame)
-            except TrajectoryFileError as err:
-                # point at the offending row of the data file itself, and say who uses it
-                span = Span(tf.file, err.row, err.column or 1) if err.row else tf.span
-                raise FormulationError([Diagnostic(span, f"trajectory of {p.name}: {err.message}",
-                                                   f"the file is named at {tf.span}")]) from None
-            sim = mission.simulation
-            if data.t[0] > sim.start + 1e-9 or data.t[-1] < sim.end - 1e-9:
-                fail(tf.span, f"trajectory of {p.name} covers {data.t[0]:g} s to {data.t[-1]:g} s, the run "
-                              f"{sim.start:g} s to {sim.end:g} s", "extend the file or shorten the simulation")
+            data = _read_table(p, mission)
             body = p.central_body if p.type == "vehicle" else p.body
-            out.append(TabulatedTrajectory(p.name, data.t, data.r, data.v, data.a,
-                                           "body_fixed" if p.type == "rover" else tf.frame, body, tf.file))
+            frame = "body_fixed" if p.type == "rover" else tf.frame
+            r, v, a = data.r, data.v, data.a
+            if frame == "body_fixed" and body is not None:
+                B0 = system.axes0(body)
+                if not np.array_equal(B0, np.eye(3)):
+                    r, v, a = r @ B0.T, v @ B0.T, a @ B0.T
+            if system.moving(body):
+                rr, vv, aa = (np.asarray(x).reshape(-1, 3) for x in tabulated_state(data.t, r, v, a, ts))
+                if frame == "body_fixed":
+                    R, V, A = system.on_body_table(body, ts, rr, vv, aa)
+                else:  # relative to the central body, in the inertial axes
+                    rc, vc, ac = system.state(body, ts)
+                    R, V, A = rr + rc, vv + vc, aa + ac
+                out.append(TabulatedTrajectory(p.name, ts, R, V, A, "inertial", None, tf.file))
+            else:
+                out.append(TabulatedTrajectory(p.name, data.t, r, v, a, frame, body, tf.file))
+    for name in mission.bodies:
+        if system.moving(name):
+            R, V, A = system.state(name, ts)
+            how = (f"conic about {system.conics[name].central}" if name in system.conics
+                   else f"ephemeris {mission.bodies[name].ephemeris.kernel or mission.bodies[name].ephemeris.file}")
+            out.append(TabulatedTrajectory(name, ts, R, V, A, "inertial", None, f"body {name}: {how}"))
     return tuple(out)
 
 
@@ -86,7 +127,10 @@ def formulate(mission: Mission) -> Problem:
         raise FormulationError([Diagnostic(Span(mission.source, 1, 1),
                                            "the mission has no error states: it has no platform to analyse",
                                            "add a platform (docs/LANGUAGE.md section 6)")])
-    signals = tuple(s for name in mission.platforms for s in platform_signals(name))
+    simulation = _simulation(mission)
+    trajectories = _trajectories(mission, world.system, simulation.times())
+    moving = [name for name in mission.bodies if world.system.moving(name)]
+    signals = tuple(s for name in [*mission.platforms, *moving] for s in platform_signals(name))
     symbols = {s.symbol for s in signals}
     F, Q = formulate_dynamics(mission, layout, world, symbols)
     schedules, measurements = formulate_measurements(mission, layout, world)
@@ -97,12 +141,12 @@ def formulate(mission: Mission) -> Problem:
         states=layout.states,
         groups=layout.groups,
         bodies=bodies,
-        trajectories=_trajectories(mission),
+        trajectories=trajectories,
         signals=signals,
         F=F, Q=Q,
         schedules=schedules,
         measurements=measurements,
-        simulation=_simulation(mission),
+        simulation=simulation,
         P0=np.asarray(P0, dtype=float),
         spec_sha256=mission.spec_sha256,
         outputs=tuple(mission.outputs),
@@ -110,5 +154,7 @@ def formulate(mission: Mission) -> Problem:
         source=mission.source,
         # what the analysis stage needs to read output expressions without the mission file
         meta={"frames": dict(mission.frames), "constants": dict(mission.constants),
-              "attitudes": {p.name: p.attitude for p in mission.platforms.values() if p.attitude}},
+              "attitudes": {p.name: p.attitude for p in mission.platforms.values() if p.attitude},
+              # which body each platform belongs to (its central body, or the body it stands on)
+              "platforms": {p.name: (p.type, world.platform_body(p.name)) for p in mission.platforms.values()}},
     )

@@ -90,12 +90,14 @@ def _unevaluated(op, *args):
     return obj
 
 
-def elevation_ok(site, target, mask: float) -> sp.Basic:
-    """Target at or above ``mask`` over the site's local horizontal (spherical
-    body at the origin): unit(site) . unit(target - site) >= sin(mask)."""
+def elevation_ok(site, target, mask: float, up=None) -> sp.Basic:
+    """Target at or above ``mask`` over the site's local horizontal:
+    unit(up) . unit(target - site) >= sin(mask); ``up`` defaults to the site
+    position (a spherical body at the origin)."""
     site, target = list(site), list(target)
+    up = site if up is None else list(up)
     los = [y - x for x, y in zip(site, target)]
-    return sp.GreaterThan(_dot(site, los) / sp.sqrt(_dot(site, site) * _dot(los, los)),
+    return sp.GreaterThan(_dot(up, los) / sp.sqrt(_dot(up, up) * _dot(los, los)),
                           sp.Float(float(np.sin(mask))), evaluate=False)
 
 
@@ -255,23 +257,49 @@ class Formulator:
         other_r = self.world.state(name, "r")
         out = []
         if c.kind == "line_of_sight":
-            if name in mission.bodies:
-                return out  # the body itself is the target: nothing in between (single-body missions)
             host_beacon = mission.platforms[host].type == "beacon"
-            other_beacon = mission.platforms[name].type == "beacon"
-            if body is not None and not (host_beacon or other_beacon):
-                out.append(Constraint("line_of_sight",
-                                      segment_clear(host_r, other_r, body.radius + body.atmosphere_height),
-                                      f"line of sight {host}-{name} past {body.name} and its atmosphere"))
+            other_beacon = name in mission.platforms and mission.platforms[name].type == "beacon"
+            if len(mission.bodies) <= 1:
+                if name in mission.bodies:
+                    return out  # the body itself is the target: nothing in between (single-body missions)
+                if body is not None and not (host_beacon or other_beacon):
+                    out.append(Constraint("line_of_sight",
+                                          segment_clear(host_r, other_r, body.radius + body.atmosphere_height),
+                                          f"line of sight {host}-{name} past {body.name} and its atmosphere"))
+            else:
+                # several bodies: every body of the mission blocks, but the target itself and
+                # the body a beacon or rover at either end stands on (its elevation mask, or
+                # its local horizontal for a rover, says whether it sees)
+                own = set()
+                for end in (host, name):
+                    if end in mission.platforms and mission.platforms[end].type in ("beacon", "rover"):
+                        own.add(mission.platforms[end].body)
+                for bname, b in mission.bodies.items():
+                    if bname == name or bname in own:
+                        continue
+                    rb = sp.Matrix(self.world.body_r(bname))
+                    a_rel = list(sp.Matrix(host_r) - rb) if self.world.system.moving(bname) else list(host_r)
+                    b_rel = list(sp.Matrix(other_r) - rb) if self.world.system.moving(bname) else list(other_r)
+                    out.append(Constraint("line_of_sight",
+                                          segment_clear(a_rel, b_rel, b.radius + b.atmosphere_height),
+                                          f"line of sight {host}-{name} past {bname} and its atmosphere"))
+            if name in mission.bodies:
+                return out
             # a beacon at either end needs the other above its elevation mask (LANGUAGE.md section 5)
-            if host_beacon:
-                mask = mission.platforms[host].elevation_mask
-                out.append(Constraint("elevation", elevation_ok(host_r, other_r, mask),
-                                      f"{name} above {host}'s elevation mask"))
-            if other_beacon:
-                mask = mission.platforms[name].elevation_mask
-                out.append(Constraint("elevation", elevation_ok(other_r, host_r, mask),
-                                      f"{host} above {name}'s elevation mask"))
+            several = len(mission.bodies) > 1
+            for site, far in ((host, name), (name, host)):
+                ptype = mission.platforms[site].type
+                if ptype == "beacon":
+                    mask = mission.platforms[site].elevation_mask
+                elif ptype == "rover" and several:
+                    mask = 0.0
+                else:
+                    continue
+                site_r, far_r = self.world.state(site, "r"), self.world.state(far, "r")
+                up = self.world.site_up(site) if (several or mission.bodies[mission.platforms[site].body].flattening) \
+                    else site_r
+                out.append(Constraint("elevation", elevation_ok(site_r, far_r, mask, up),
+                                      f"{far} above {site}'s {'elevation mask' if ptype == 'beacon' else 'horizon'}"))
         elif c.kind == "range":
             d = sp.Matrix(other_r) - sp.Matrix(host_r)
             dist = sp.sqrt((d.T * d)[0])
@@ -311,9 +339,19 @@ class Formulator:
         def put(index: int, value):
             entries[index] = entries.get(index, 0) + value
 
-        rot = self.world.rotation
-        rot_w = sp.ImmutableMatrix(sp.Matrix(rot) * sp.Matrix(skew(self.world.body.rotation))) if self.world.body \
-            else rot
+        def rotations(platform):
+            # R(t) of the body the platform stands on, and d(R r_b)/dt = skew(w) R r_b
+            # the errors live in the body's geographic frame R(t) B0 (SEMANTICS.md "Body rotation";
+            # B0 = I, and this is R(t), for a pole along +z)
+            body = mission.platforms[platform].body
+            if body is None:
+                rot = self.world.rotation
+                w = self.world.body.rotation if self.world.body else None
+            else:
+                rot = self.world.body_fixed(body)
+                w = mission.bodies[body].rotation
+            # d(R B0 r_b)/dt = skew(w) R B0 r_b (w inertial, the rotation axis)
+            return rot, (sp.ImmutableMatrix(sp.Matrix(skew(w)) * sp.Matrix(rot)) if w is not None else rot)
         for key, d in tpl.b.items():
             base, _, comp = key.partition("[")
             k = int(comp[:-1]) if comp else 0
@@ -327,6 +365,7 @@ class Formulator:
                     # dr_i/dr_b = R, dv_i/dr_b = R skew(w), dv_i/dv_b = R, so by the chain rule
                     # b_r,body = R' b_r + (R skew(w))' b_v and b_v,body = R' b_v
                     g = self.layout.group(f"{platform}.r")
+                    rot, rot_w = rotations(platform)
                     M = rot if what == "dr" else rot_w
                     for j in range(3):
                         put(g.start + j, bound(d) * M[k, j])

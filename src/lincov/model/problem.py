@@ -129,7 +129,9 @@ class Body:
     atmosphere_height: float  # m
     rotation: tuple[float, float, float]  # rad/s
     j2: float
-    gravity: Literal["point_mass", "j2"]
+    gravity: Literal["point_mass", "j2", "zonal"]
+    flattening: float = 0.0  # reference ellipsoid f (sites only; gravity and line of sight use spheres)
+    zonals: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # J3..J6 (gravity: zonal)
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ numbers, and frames become direction cosine matrices built from the signals.
 """
 from __future__ import annotations
 
+import numpy as np
 import sympy as sp
 
 from lincov import expr as ex
@@ -54,6 +55,25 @@ def body_rotation(body: BodyDef) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(R)
 
 
+def third_body(mu: float, d, s_) -> sp.ImmutableMatrix:
+    """Point-mass third-body perturbation, direct minus indirect term (Montenbruck &
+    Gill, *Satellite Orbits*, eq. 3.37): ``mu (d/|d|^3 - s/|s|^3)`` with ``d`` the
+    third body from the platform and ``s`` the third body from the central body."""
+    d, s_ = sp.Matrix(d), sp.Matrix(s_)
+    dn = sp.sqrt((d.T * d)[0])
+    sn = sp.sqrt((s_.T * s_)[0])
+    return sp.ImmutableMatrix(mu * (d / dn**3 - s_ / sn**3))
+
+
+def third_body_gradient(mu: float, d) -> sp.ImmutableMatrix:
+    """d/d r_platform of :func:`third_body` (d = r_third - r_platform): only the
+    direct term depends on the platform, ``mu (3 d d'/|d|^5 - I/|d|^3)``."""
+    d = sp.Matrix(d)
+    dn2 = (d.T * d)[0]
+    dn = sp.sqrt(dn2)
+    return sp.ImmutableMatrix(mu * (3 * d * d.T / (dn2**2 * dn) - sp.eye(3) / (dn2 * dn)))
+
+
 def gravity(body: BodyDef, r: sp.ImmutableMatrix) -> sp.ImmutableMatrix:
     """Gravitational acceleration of ``body`` at inertial position ``r``.
 
@@ -65,6 +85,8 @@ def gravity(body: BodyDef, r: sp.ImmutableMatrix) -> sp.ImmutableMatrix:
     x = sp.Matrix(r)
     rn2 = (x.T * x)[0]
     rn = sp.sqrt(rn2)
+    if body.gravity == "zonal":
+        return zonal_gravity(body, r)
     a = -body.mu * x / rn**3
     if body.gravity == "j2" and body.j2:
         w = [float(c) for c in body.rotation]
@@ -76,6 +98,39 @@ def gravity(body: BodyDef, r: sp.ImmutableMatrix) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(a)
 
 
+def zonal_potential(mu: float, radius: float, js, pole, x) -> sp.Expr:
+    """Zonal geopotential U (g = -grad U) about the unit pole p, degrees 2..6:
+    ``U = -mu/r [1 - sum_n J_n (R/r)^n P_n(sin phi)]``, ``sin phi = p.r / r``, P_n the
+    Legendre polynomials (Vallado, *Fundamentals of Astrodynamics*, 4th ed., eq. 8-19,
+    with its sign convention g = +grad turned; Montenbruck & Gill, *Satellite Orbits*,
+    eq. 3.31 with only the m = 0 terms).  ``js`` = (J2, ..., J6)."""
+    x = sp.Matrix(x)
+    rn = sp.sqrt((x.T * x)[0])
+    s = (sp.Matrix(pole).T * x)[0] / rn
+    u = sp.Symbol("u")
+    total = sp.Integer(1)
+    for n, jn in enumerate(js, start=2):
+        if jn:
+            total -= sp.Float(jn) * (radius / rn) ** n * sp.legendre(n, u).subs(u, s)
+    return -mu / rn * total
+
+
+_ZONAL: dict = {}
+
+
+def zonal_gravity(body: BodyDef, r) -> sp.ImmutableMatrix:
+    """-grad of :func:`zonal_potential` at ``r``, derived once per body on generic symbols."""
+    key = (body.mu, body.radius, body.j2, tuple(body.zonals), tuple(body.rotation))
+    generic = sp.symbols("zr0:3", real=True)
+    if key not in _ZONAL:
+        w = [float(c) for c in body.rotation]
+        wn = sum(c * c for c in w) ** 0.5
+        pole = [c / wn for c in w] if wn else [0.0, 0.0, 1.0]
+        U = zonal_potential(body.mu, body.radius, (body.j2, *body.zonals), pole, generic)
+        _ZONAL[key] = sp.ImmutableMatrix([-sp.diff(U, g) for g in generic])
+    return _ZONAL[key].xreplace(dict(zip(generic, list(r))))
+
+
 _GRADIENTS: dict = {}
 
 
@@ -83,7 +138,7 @@ def gravity_gradient(body: BodyDef, r: sp.ImmutableMatrix) -> sp.ImmutableMatrix
     """G_R = d g / d r (thesis 3.1: (3 i_R i_R' - I) mu / r^3 for a point mass),
     taken symbolically from :func:`gravity` so J2 comes along exactly; derived
     once per body model and bound to each platform's position by substitution."""
-    key = (body.mu, body.radius, body.j2, body.gravity, tuple(body.rotation))
+    key = (body.mu, body.radius, body.j2, body.gravity, tuple(body.rotation), tuple(getattr(body, "zonals", ())))
     generic = sp.ImmutableMatrix(sp.symbols("gr0:3", real=True))
     if key not in _GRADIENTS:
         _GRADIENTS[key] = sp.ImmutableMatrix(sp.Matrix(gravity(body, generic)).jacobian(sp.Matrix(generic)))
@@ -144,36 +199,97 @@ def attitude_frame(text: str) -> tuple[str, str | None]:
 
 
 class World:
-    """The nominal world of a single-body mission as SymPy values."""
+    """The nominal world of a mission as SymPy values.
+
+    Single-body missions: the body sits at the origin with zero state.  Several
+    bodies (FORMULATION.md "Several bodies"): the root of the central_body tree
+    sits at the origin; every other body has signals of its own
+    (``moon.r[0]`` ...), and so do the platforms that move with it."""
 
     def __init__(self, mission: Mission):
+        from lincov.model.bodies import BodySystem
+
         self.mission = mission
-        self.body: BodyDef | None = next(iter(mission.bodies.values()), None)
+        self.system = BodySystem(mission)
+        self.body: BodyDef | None = mission.bodies.get(self.system.root) if self.system.root else None
         self.rotation = body_rotation(self.body) if self.body else sp.ImmutableMatrix(sp.eye(3))
+
+    # ---- bodies
+    def rotation_of(self, body: str | None) -> sp.ImmutableMatrix:
+        """R(t) = exp(skew(w) t) of a body (the rotating frame aligned with inertial at t = 0)."""
+        if body is None:
+            return self.rotation
+        if self.body is not None and body == self.body.name:
+            return self.rotation
+        return body_rotation(self.mission.bodies[body])
+
+    def platform_body(self, name: str) -> str | None:
+        """The body a platform belongs to: its central body, or the body it stands on."""
+        p = self.mission.platforms[name]
+        return p.central_body if p.type in ("orbiter", "vehicle") else p.body
+
+    def tabled(self, name: str) -> bool:
+        """True when the platform's nominal is a several-body table (its S is then
+        written here as a - g, not read from the backend)."""
+        p = self.mission.platforms[name]
+        body = self.platform_body(name)
+        zonal = body is not None and self.mission.bodies[body].gravity == "zonal"
+        return self.system.moving(body) or bool(getattr(p, "third_bodies", ())) or zonal
+
+    def body_r(self, body: str | None) -> sp.ImmutableMatrix:
+        return platform_vector(body, "r") if self.system.moving(body) else ZERO3
+
+    def platform_gravity(self, name: str, gradient: bool = False) -> sp.ImmutableMatrix:
+        """g (or dg/dr) at a platform: its body's field at r - r_body plus the point-mass
+        perturbation of every third body (direct and indirect terms)."""
+        p = self.mission.platforms[name]
+        body = self.platform_body(name)
+        r = platform_vector(name, "r")
+        if body is None:
+            return sp.ImmutableMatrix(sp.zeros(3, 3) if gradient else ZERO3)
+        rc = self.body_r(body)
+        rho = sp.ImmutableMatrix(sp.Matrix(r) - sp.Matrix(rc)) if rc != ZERO3 else r
+        b = self.mission.bodies[body]
+        out = sp.Matrix(gravity_gradient(b, rho) if gradient else gravity(b, rho))
+        for tb in getattr(p, "third_bodies", ()):
+            rt = sp.Matrix(self.body_r(tb))
+            d = rt - sp.Matrix(r)
+            mu = self.mission.bodies[tb].mu
+            out += sp.Matrix(third_body_gradient(mu, d) if gradient else third_body(mu, d, rt - sp.Matrix(rc)))
+        return sp.ImmutableMatrix(out)
 
     # ---- states of platforms and bodies
     def state(self, name: str, quantity: str) -> sp.ImmutableMatrix:
         if name in self.mission.platforms:
-            return platform_vector(name, quantity)
+            return self.platform_values("", name)[f".{quantity}"]
         if name in self.mission.bodies:
-            return ZERO3  # the single body is the inertial origin (thesis 4.4.1)
+            if self.system.moving(name) and quantity in ("r", "v", "a"):
+                return platform_vector(name, quantity)
+            return ZERO3  # the root body is the inertial origin (thesis 4.4.1)
         raise KeyError(name)
 
     def body_values(self, prefix: str, body: BodyDef) -> dict:
         w = vec(body.rotation)
+        moving = self.system.moving(body.name)
         return {
-            f"{prefix}.r": ZERO3,
-            f"{prefix}.v": ZERO3,
-            f"{prefix}.a": ZERO3,
+            f"{prefix}.r": platform_vector(body.name, "r") if moving else ZERO3,
+            f"{prefix}.v": platform_vector(body.name, "v") if moving else ZERO3,
+            f"{prefix}.a": platform_vector(body.name, "a") if moving else ZERO3,
             f"{prefix}.mu": sp.Float(body.mu),
             f"{prefix}.radius": sp.Float(body.radius),
             f"{prefix}.atmosphere_height": sp.Float(body.atmosphere_height),
             f"{prefix}.rotation": w,
             f"{prefix}.j2": sp.Float(body.j2),
+            f"{prefix}.flattening": sp.Float(body.flattening),
         }
 
     def platform_values(self, prefix: str, platform: str) -> dict:
-        return {f"{prefix}.{q}": platform_vector(platform, q) for q in QUANTITIES}
+        out = {f"{prefix}.{q}": platform_vector(platform, q) for q in QUANTITIES}
+        if self.tabled(platform):
+            # specific force S = a - g, with the several-body gravity (the table's S is unused)
+            out[f"{prefix}.S"] = sp.ImmutableMatrix(sp.Matrix(platform_vector(platform, "a"))
+                                                    - sp.Matrix(self.platform_gravity(platform)))
+        return out
 
     def object_values(self, prefix: str, name: str) -> dict:
         if name in self.mission.bodies:
@@ -202,6 +318,29 @@ class World:
         return values
 
     # ---- frames
+    def body_fixed(self, body: str | None) -> sp.ImmutableMatrix:
+        """Body-fixed (geographic) -> inertial: R(t) B0 (SEMANTICS.md "Body rotation")."""
+        name = body if body is not None else (self.body.name if self.body else None)
+        if name is None:
+            return sp.ImmutableMatrix(sp.eye(3))
+        B0 = self.system.axes0(name)
+        R = self.rotation_of(name)
+        if (B0 == np.eye(3)).all():
+            return R
+        return sp.ImmutableMatrix(sp.Matrix(R) * sp.Matrix(B0.tolist()))
+
+    def site_up(self, name: str) -> sp.ImmutableMatrix:
+        """Up (not normalised) at a beacon: from its body's centre (a sphere), or the
+        ellipsoid normal R(t) B0 n(lat, lon) when the body is flattened."""
+        p = self.mission.platforms[name]
+        body = self.mission.bodies[p.body]
+        if body.flattening and p.type == "beacon":
+            from lincov.astro.surface import geodetic_normal
+
+            n = geodetic_normal(p.latitude, p.longitude)
+            return sp.ImmutableMatrix(sp.Matrix(self.body_fixed(body.name)) * sp.Matrix([float(x) for x in n]))
+        return sp.ImmutableMatrix(sp.Matrix(platform_vector(name, "r")) - sp.Matrix(self.body_r(body.name)))
+
     def frame_to_inertial(self, frame: str, arg: str | None = None, actual: dict[str, str] | None = None,
                           _depth: int = 0) -> sp.ImmutableMatrix:
         """DCM from ``frame`` to inertial: v_inertial = C v_frame.
@@ -215,7 +354,7 @@ class World:
         if frame == "inertial":
             return sp.ImmutableMatrix(sp.eye(3))
         if frame == "body_fixed":
-            return self.rotation
+            return self.body_fixed(arg if arg in m.bodies else None)
         if frame == "body":
             p = m.platforms[(actual or {}).get(arg, arg)]
             if p.attitude in (None, "inertial"):
@@ -225,8 +364,21 @@ class World:
             inner, inner_arg = attitude_frame(p.attitude)
             return self.frame_to_inertial(inner, inner_arg, None, _depth + 1)
         if frame == "ric":
-            return ric_dcm(platform_vector(arg, "r"), platform_vector(arg, "v")).T
+            c = self.platform_body(arg)
+            r, v = platform_vector(arg, "r"), platform_vector(arg, "v")
+            if self.system.moving(c):  # about p's central body
+                r = sp.Matrix(r) - sp.Matrix(platform_vector(c, "r"))
+                v = sp.Matrix(v) - sp.Matrix(platform_vector(c, "v"))
+            return ric_dcm(r, v).T
         if frame == "enu":
+            p = m.platforms[arg]
+            body = m.bodies.get(p.body) if p.type in ("beacon", "rover") else self.body
+            if body is None:
+                body = self.body
+            if self.system.several or (body is not None and body.flattening):
+                pole = vec(self.system.axes0(body.name)[:, 2])
+                up = self.site_up(arg) if p.type in ("beacon", "rover") else platform_vector(arg, "r")
+                return enu_dcm(up, pole).T
             pole = vec(self.body.rotation) if self.body and any(self.body.rotation) else vec((0, 0, 1))
             return enu_dcm(platform_vector(arg, "r"), pole).T
         if frame in m.frames:

@@ -101,6 +101,8 @@ def read_binary(path) -> Result:
         rd.str(), rd.u32(), rd.u32()
     platforms = [rd.str() for _ in range(rd.u32())]
     bodies = [rd.str() for _ in range(rd.u32())]
+    # a moving body (several-body missions) has a trajectory: it is listed once, with the platforms
+    bodies = [b for b in bodies if b not in platforms]
     meas = [(rd.str(), rd.str(), rd.str()) for _ in range(rd.u32())]
     rd.f64(), rd.f64()  # start, end
     cov_requested = [rd.f64() for _ in range(rd.u32())]

@@ -144,8 +144,16 @@ class MissionFacts:
                                     tuple(float(c) for c in b.rotation), float(b.j2), b.gravity)
                   for b in problem.bodies}
         platforms = {}
+        # several-body missions: platform types and bodies come with the Problem (their
+        # trajectories are inertial tables), and a moving body's trajectory is no platform
+        kinds = dict(problem.meta.get("platforms", {}) or {})
         for tr in problem.trajectories:
-            if isinstance(tr, OrbiterTrajectory):
+            if tr.name in kinds:
+                ptype, body = kinds[tr.name]
+                platforms[tr.name] = PlatformFacts(tr.name, ptype, body)
+            elif tr.name in bodies:
+                continue
+            elif isinstance(tr, OrbiterTrajectory):
                 platforms[tr.name] = PlatformFacts(tr.name, "orbiter", tr.body)
             elif isinstance(tr, FixedTrajectory):
                 platforms[tr.name] = PlatformFacts(tr.name, "beacon", tr.body)
@@ -407,8 +415,11 @@ def frame_dcm(source, frame, times=None, _depth: int = 0) -> np.ndarray:
         body = facts.bodies.get(arg)
         if body is None:
             raise FrameError(f"body_fixed({arg}): no celestial body {arg!r}; bodies are: {', '.join(facts.bodies) or 'none'}")
-        # inertial -> body-fixed is R(t)' with R(t) = exp(skew(w) t) (SEMANTICS.md, Body rotation)
-        return np.swapaxes(body_to_inertial(body.rotation, t), -1, -2)
+        # inertial -> body-fixed is (R(t) B0)' with R(t) = exp(skew(w) t) and B0 the body axes at
+        # t = 0 (SEMANTICS.md, Body rotation; B0 = I for a pole along +z)
+        from lincov.astro.rotation import body_axes_at_start
+
+        return np.swapaxes(body_to_inertial(body.rotation, t) @ body_axes_at_start(body.rotation), -1, -2)
     if kind == "ric":
         _platform(nominal, arg, "ric")
         r, v = nominal.relative(arg, t)

@@ -12,8 +12,8 @@ from lincov.spec import values as V
 from lincov.spec.context import Context
 from lincov.spec.diagnostics import did_you_mean, got
 from lincov.spec.includes import Definition
-from lincov.spec.mission import BodyDef, Constant, Orbit
-from lincov.spec.sections import BODY, GRAVITY_MODELS, ORBIT, ELEMENTS
+from lincov.spec.mission import BodyDef, Constant, Ephemeris, Orbit
+from lincov.spec.sections import BODY, EPHEMERIS, GRAVITY_MODELS, ORBIT, ORBIT_AXES, ELEMENTS
 from lincov.spec.source import YMap, YNode, YScalar, YSeq
 
 RESERVED = {"pi", "t", "dt", "start", "end", "underweighting", "host", "inertial", "e"}
@@ -120,10 +120,19 @@ def build_bodies(ctx: Context, defs: dict[str, Definition]) -> dict[str, BodyDef
         atm = Q.quantity(fields.get("atmosphere_height"), "m", r, f"{what} atmosphere_height") if "atmosphere_height" in fields else 0.0
         rot = Q.vector(fields.get("rotation"), "rad/s", r, f"{what} rotation") if "rotation" in fields else (0.0, 0.0, 0.0)
         j2 = V.number(fields.get("j2"), r, f"{what} j2") if "j2" in fields else 0.0
+        flat = V.number(fields.get("flattening"), r, f"{what} flattening") if "flattening" in fields else 0.0
+        if flat is not None and not 0.0 <= flat < 1.0:
+            r.error(fields["flattening"].span, f"{what} flattening must be in [0, 1) (got {flat})",
+                    "f = (a - b)/a: 0 for a sphere, 1/298.257223563 for WGS-84")
+            flat = None
         gravity = V.enum(fields.get("gravity"), GRAVITY_MODELS, r, "gravity model") if "gravity" in fields else "point_mass"
-        if gravity == "j2" and "j2" not in fields:
+        if gravity in ("j2", "zonal") and "j2" not in fields:
             g = fields["gravity"]
-            r.error(g.span, f"{what} uses gravity: j2 but has no j2 coefficient", "add 'j2:' or use gravity: point_mass")
+            r.error(g.span, f"{what} uses gravity: {gravity} but has no j2 coefficient", "add 'j2:' or use gravity: point_mass")
+        zonals = tuple(V.number(fields.get(k), r, f"{what} {k}") if k in fields else 0.0 for k in ("j3", "j4", "j5", "j6"))
+        if None in zonals:
+            zonals = (0.0, 0.0, 0.0, 0.0)
+            ctx.invalid.add(name)
         for val, key in ((mu, "mu"), (radius, "radius"), (atm, "atmosphere_height")):
             if val is not None and val < 0 or (key == "mu" and val is not None and val <= 0):
                 r.error(fields[key].span, f"{what} {key} must be positive (got {val})", "")
@@ -135,17 +144,92 @@ def build_bodies(ctx: Context, defs: dict[str, Definition]) -> dict[str, BodyDef
             central = cat.get("central_body") if isinstance(cat, YMap) else None
             if isinstance(central, YScalar) and central.text in staged and central.text != name:
                 orbit = _orbit(ctx, cat, staged, name, strict=False)
-        if None in (mu, radius, atm, rot, j2, gravity) or len(r) > n0:
+        if None in (mu, radius, atm, rot, j2, gravity, flat) or len(r) > n0:
             ctx.invalid.add(name)
             mu, radius, atm, j2 = (x if x is not None else 1.0 for x in (mu, radius, atm, j2))
             rot = rot or (0.0, 0.0, 0.0)
             gravity = gravity or "point_mass"
+            flat = flat or 0.0
             # kept (with stand-in values) so later sections do not cascade; the mission is invalid anyway
         if fields.get("orbit") is not None and orbit is None:
             ctx.invalid.add(name)
-        out[name] = BodyDef(name, mu, radius, atm, rot, j2, gravity, orbit, span, base)  # type: ignore[arg-type]
+        eph = None
+        if fields.get("ephemeris") is not None:
+            eph = _ephemeris(ctx, fields["ephemeris"], name, base)
+            if eph is None:
+                ctx.invalid.add(name)
+            if fields.get("orbit") is not None:
+                r.error(fields["ephemeris"].span, f"{what} has both an orbit and an ephemeris", "keep one of them")
+                ctx.invalid.add(name)
+            orbit = None  # the ephemeris replaces the catalog's conic
+        out[name] = BodyDef(name, mu, radius, atm, rot, j2, gravity, orbit, span, base, flat, eph, zonals)  # type: ignore[arg-type]
     _check_tree(ctx, out, staged)
     return out
+
+
+#: NAIF ids of the catalog bodies (NAIF "Integer ID codes" required reading): the planets'
+#: barycentres for Jupiter ... Neptune, whose planet centres DE421 does not hold
+NAIF_IDS = {"sun": 10, "mercury": 199, "venus": 299, "earth": 399, "moon": 301, "mars": 499,
+            "jupiter": 5, "saturn": 6, "uranus": 7, "neptune": 8}
+KERNELS = ("de421",)
+
+
+def kernel_path(kernel: str) -> str:
+    """The SPK file of a built-in kernel name: DE421 as the skyfield-data package ships it."""
+    from importlib import resources
+
+    return str(resources.files("skyfield_data") / "data" / f"{kernel}.bsp")
+
+
+def _ephemeris(ctx: Context, node: YNode, name: str, base: str | None) -> Ephemeris | None:
+    from pathlib import Path
+
+    from lincov.spec.includes import is_file
+    from lincov.spec.places import Places
+
+    r = ctx.report
+    what = f"ephemeris of '{name}'"
+    naif = NAIF_IDS.get(base or name)
+    if isinstance(node, YScalar) and isinstance(node.value, str):
+        if node.value not in KERNELS:
+            r.error(node.span, f"unknown ephemeris kernel {got(node.value)}",
+                    f"built-in kernels: {', '.join(KERNELS)}; or give a file: ephemeris: {{file: de440s.bsp}}")
+            return None
+        path, kernel = kernel_path(node.value), node.value
+    elif isinstance(node, YMap):
+        V.check_keys(node, EPHEMERIS, r, what)
+        file = V.text(node.get("file"), r, f"{what} file")
+        if file is None:
+            if node.get("file") is None:
+                r.error(node.span, f"{what} has no file", "write ephemeris: {file: de440s.bsp}")
+            return None
+        p = Path(file)
+        if not p.is_absolute():
+            p = ctx.path.parent / p
+        places = ctx.places or Places.of(ctx.path)
+        if not places.admits(p):
+            r.error(node.get("file").span, f"ephemeris file is outside the places a mission may read {got(file)}",
+                    places.hint())
+            return None
+        if not is_file(p):
+            r.error(node.get("file").span, f"ephemeris file not found {got(file)}",
+                    f"no file {p}; paths are relative to the mission file")
+            return None
+        path, kernel = str(p.resolve()), ""
+        if node.get("naif_id") is not None:
+            v = V.number(node.get("naif_id"), r, f"{what} naif_id")
+            if v is None or v != int(v):
+                r.error(node.get("naif_id").span, f"{what} naif_id must be an integer NAIF id", "e.g. 301 for the Moon")
+                return None
+            naif = int(v)
+    else:
+        r.error(node.span, f"{what} must be a kernel name (de421) or a mapping {{file: ...}}", "")
+        return None
+    if naif is None:
+        r.error(node.span, f"{what}: '{name}' is not a catalog body, so its NAIF id is unknown",
+                "give it: ephemeris: {file: ..., naif_id: <id>}")
+        return None
+    return Ephemeris(path, naif, node.span, kernel)
 
 
 def _orbit(ctx: Context, node: YNode, staged: dict, name: str, strict: bool) -> Orbit | None:
@@ -163,9 +247,10 @@ def _orbit(ctx: Context, node: YNode, staged: dict, name: str, strict: bool) -> 
             r.error(m.get("central_body").span, f"unknown central body {got(central)}", did_you_mean(central, staged, "bodies"))
             central = None
     el = elements(ctx, m, what, with_central=True)
-    if central is None or el is None:
+    axes = V.enum(m.get("axes"), ORBIT_AXES, r, f"{what} axes") if m.get("axes") is not None else "equatorial"
+    if central is None or el is None or axes is None:
         return None
-    return Orbit(central, *el, span=m.span)
+    return Orbit(central, *el, span=m.span, axes=axes)
 
 
 def elements(ctx: Context, m: YMap, what: str, with_central: bool = False) -> tuple | None:
@@ -190,7 +275,7 @@ def elements(ctx: Context, m: YMap, what: str, with_central: bool = False) -> tu
 def _check_tree(ctx: Context, bodies: dict[str, BodyDef], staged: dict) -> None:
     if len(staged) <= 1 or len(bodies) != len(staged) or ctx.invalid & set(bodies):
         return
-    roots = [b for b in bodies.values() if b.orbit is None]
+    roots = [b for b in bodies.values() if b.orbit is None and b.ephemeris is None]
     # cycles: follow central bodies
     for b in bodies.values():
         seen = {b.name}

@@ -58,6 +58,19 @@ class Orbit:
     argp: float  # rad
     nu: float  # rad (true anomaly)
     span: Span
+    #: axes the elements are written in: "equatorial" (the inertial axes, ICRF/EME2000)
+    #: or "ecliptic" (ecliptic and equinox of J2000; turned by the obliquity)
+    axes: str = "equatorial"
+
+
+@dataclass(frozen=True)
+class Ephemeris:
+    """Positions of a body from a JPL SPK kernel (through jplephem)."""
+
+    file: str  # resolved path of the .bsp file
+    naif_id: int  # the body's NAIF id in the kernel
+    span: Span
+    kernel: str = ""  # "de421" for the skyfield-data kernel, "" for a user file
 
 
 @dataclass(frozen=True)
@@ -68,10 +81,14 @@ class BodyDef:
     atmosphere_height: float  # m
     rotation: Vec3  # rad/s, body frame = inertial at t = 0
     j2: float  # 0.0 when unknown
-    gravity: Literal["point_mass", "j2"]
+    gravity: Literal["point_mass", "j2", "zonal"]
     orbit: Orbit | None
     span: Span
     catalog: str | None = None  # the catalog entry it came from (its own name or `use:`)
+    flattening: float = 0.0  # f of the reference ellipsoid (0: a sphere)
+    ephemeris: Ephemeris | None = None
+    #: J3..J6 (gravity: zonal; 0.0 where not given), referred to ``radius``
+    zonals: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 
 
 # -------------------------------------------------------------------- sensors
@@ -210,6 +227,7 @@ class PlatformDef:
     consider: tuple[str, ...]  # "position" and/or "velocity"
     sensors: dict[str, Manifestation]
     span: Span
+    third_bodies: tuple[str, ...] = ()  # orbiter, vehicle: point-mass perturbing bodies
 
 
 # --------------------------------------------------------------- measurements
@@ -234,6 +252,9 @@ class SimulationDef:
     output_every: float | None
     covariance_times: tuple[float, ...]
     span: Span
+    #: t = 0 as a TDB Julian date (days), and where the epoch is written; None without one
+    epoch_jd: float | None = None
+    epoch_span: Span | None = None
 
 
 @dataclass(frozen=True)

@@ -117,6 +117,22 @@ def _platform(ctx: Context, name: str, key: YScalar, m: YMap, info: PlatformInfo
         em = V.mapping(m.get("elements"), r, f"elements of '{name}'")
         t = elements(ctx, em, f"elements of '{name}'") if em is not None else None
         el = Elements(*t, span=em.span) if t is not None else None
+    third: list[str] = []
+    if "third_bodies" in allowed and m.get("third_bodies") is not None:
+        for tb, node in V.names(m.get("third_bodies"), r, "third_bodies") or []:
+            ref = _body_ref(ctx, node, "third_bodies")
+            if ref is None:
+                continue
+            if ref == central:
+                r.error(node.span, f"{what}: its central body '{ref}' cannot also be a third body",
+                        "its gravity is already the central field")
+            elif ref in third:
+                r.error(node.span, f"{what}: third body '{ref}' is listed twice", "")
+            else:
+                third.append(ref)
+        if not central and third:
+            r.error(m.get("third_bodies").span, f"{what} has third_bodies but no central_body",
+                    "third-body perturbations are written about a central body: add 'central_body:'")
     lat = lon = alt = None
     mask = 0.0
     if ptype == "beacon":
@@ -168,7 +184,7 @@ def _platform(ctx: Context, name: str, key: YScalar, m: YMap, info: PlatformInfo
         ctx.invalid.add(name)  # kept, so later sections do not cascade; the mission is invalid anyway
     if mask is None:
         mask = 0.0
-    return PlatformDef(name, ptype, central, body, trajectory, el, lat, lon, alt, mask, noise, attitude, tuple(consider), sensors, key.span)  # type: ignore[arg-type]
+    return PlatformDef(name, ptype, central, body, trajectory, el, lat, lon, alt, mask, noise, attitude, tuple(consider), sensors, key.span, tuple(third))  # type: ignore[arg-type]
 
 
 def frame_text(ctx: Context, node: YNode, what: str) -> str | None:

@@ -58,7 +58,8 @@ class Record:
 F = Field
 ASSOC_TYPES = ("celestial_body", "platform", "platform_with_same_sensor", "any")
 PLATFORM_TYPES = ("vehicle", "rover", "orbiter", "beacon")
-GRAVITY_MODELS = ("point_mass", "j2")
+GRAVITY_MODELS = ("point_mass", "j2", "zonal")
+ORBIT_AXES = ("equatorial", "ecliptic")
 INTEGRATORS = ("rk4", "stm")
 UPDATES = ("auto", "optimal", "joseph", "shepperd", "reduced")
 TRAJECTORY_COLUMNS = ("t", "x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az")
@@ -119,8 +120,17 @@ ORBIT = _record(
         F("raan", "quantity", True, "right ascension of the ascending node"),
         F("argp", "quantity", True, "argument of periapsis"),
         F("nu", "quantity", True, "true anomaly"),
+        F("axes", "enum", choices=ORBIT_AXES, doc="axes of the elements: equatorial (the inertial axes, default) or ecliptic"),
     ),
     "classical orbit elements (thesis eq. 3-4)",
+)
+EPHEMERIS = _record(
+    "ephemeris",
+    (
+        F("file", "text", True, "a JPL SPK (.bsp) file, relative to the mission file"),
+        F("naif_id", "int", doc="the body's NAIF id in the kernel (default: the catalog body's)"),
+    ),
+    "positions from a JPL SPK kernel",
 )
 BODY = _record(
     "body",
@@ -132,8 +142,14 @@ BODY = _record(
         F("atmosphere_height", "quantity"),
         F("rotation", "vector", doc="rotation vector, rad/s"),
         F("j2", "number"),
+        F("j3", "number", doc="zonal coefficient J3 (gravity: zonal)"),
+        F("j4", "number", doc="zonal coefficient J4 (gravity: zonal)"),
+        F("j5", "number", doc="zonal coefficient J5 (gravity: zonal)"),
+        F("j6", "number", doc="zonal coefficient J6 (gravity: zonal)"),
+        F("flattening", "number", doc="f = (a - b)/a of the reference ellipsoid, for geodetic sites (0: sphere)"),
         F("gravity", "enum", choices=GRAVITY_MODELS, doc="gravity model"),
         F("orbit", "ref:orbit"),
+        F("ephemeris", "any", doc="de421 (the skyfield-data kernel) or {file: <SPK file>, naif_id: <id>}: positions from a JPL SPK kernel"),
         F("source", "text", doc="where the constants come from"),
     ),
     "a celestial body; catalog names take their defaults from the catalog",
@@ -252,6 +268,7 @@ PLATFORM = _record(
         F("body", "name"),
         F("trajectory", "ref:trajectory"),
         F("elements", "ref:elements"),
+        F("third_bodies", "names", doc="bodies whose point-mass perturbation acts on the platform"),
         F("latitude", "quantity"),
         F("longitude", "quantity"),
         F("altitude", "quantity"),
@@ -265,9 +282,9 @@ PLATFORM = _record(
 )
 #: per platform type: fields required, and fields allowed besides type/description/sensors/consider
 PLATFORM_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
-    "vehicle": {"required": ("trajectory",), "allowed": ("central_body", "trajectory", "process_noise", "attitude")},
+    "vehicle": {"required": ("trajectory",), "allowed": ("central_body", "trajectory", "process_noise", "attitude", "third_bodies")},
     "rover": {"required": ("body", "trajectory"), "allowed": ("body", "trajectory", "process_noise", "attitude")},
-    "orbiter": {"required": ("central_body", "elements"), "allowed": ("central_body", "elements", "process_noise", "attitude")},
+    "orbiter": {"required": ("central_body", "elements"), "allowed": ("central_body", "elements", "process_noise", "attitude", "third_bodies")},
     "beacon": {
         "required": ("body", "latitude", "longitude"),
         "allowed": ("body", "latitude", "longitude", "altitude", "elevation_mask", "attitude"),
@@ -305,6 +322,7 @@ SIMULATION = _record(
         F("integrator", "enum", choices=INTEGRATORS),
         F("update", "enum", choices=UPDATES),
         F("output", "ref:simulation_output"),
+        F("epoch", "text", doc="ISO date and time of t = 0 with its time scale: 2026-03-01T00:00:00 TDB (needed by ephemerides)"),
     ),
     "simulation parameters",
 )

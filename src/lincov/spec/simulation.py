@@ -120,7 +120,46 @@ def build_simulation(ctx: Context, node: YNode | None, top_span: Span) -> Simula
         cov_times = times(ctx, out.get("covariance"), "covariance output time") if ctx.end is not None else ()
     if not ok or uw is None or integrator is None or update is None or cov_times is None:
         return None
-    return SimulationDef(start, end, tuple(phases), uw, integrator, update, every, tuple(cov_times), m.span)  # type: ignore[arg-type]
+    epoch = epoch_span = None
+    if m.get("epoch") is not None:
+        epoch = _epoch(ctx, m.get("epoch"))
+        epoch_span = m.get("epoch").span
+        if epoch is None:
+            return None
+    return SimulationDef(start, end, tuple(phases), uw, integrator, update, every, tuple(cov_times), m.span,  # type: ignore[arg-type]
+                         epoch, epoch_span)
+
+
+#: Julian date of J2000.0, 2000-01-01T12:00:00 TDB
+J2000_JD = 2451545.0
+
+
+def _epoch(ctx: Context, node: YNode) -> float | None:
+    """``2026-03-01T00:00:00 TDB`` -> TDB Julian date (TDB is uniform: no leap seconds)."""
+    import datetime as dt
+
+    r = ctx.report
+    text = str(node.value).strip() if isinstance(node, YScalar) else None
+    hint = "write an ISO date and time and the time scale TDB, e.g. epoch: 2026-03-01T00:00:00 TDB"
+    if not text:
+        r.error(node.span, "simulation epoch must be a date and time with its time scale", hint)
+        return None
+    parts = text.split()
+    if len(parts) != 2 or parts[1] != "TDB":
+        scale = parts[1] if len(parts) == 2 else "none"
+        r.error(node.span, f"simulation epoch needs the time scale TDB (got {scale!r} in {text!r})",
+                "ephemerides are tabulated in TDB; " + hint)
+        return None
+    try:
+        when = dt.datetime.fromisoformat(parts[0])
+    except ValueError:
+        r.error(node.span, f"simulation epoch {parts[0]!r} is not an ISO date and time", hint)
+        return None
+    if when.tzinfo is not None:
+        r.error(node.span, f"simulation epoch {parts[0]!r} has a UTC offset; TDB takes none", hint)
+        return None
+    delta = when - dt.datetime(2000, 1, 1, 12, 0, 0)
+    return J2000_JD + delta.days + (delta.seconds + delta.microseconds * 1e-6) / 86400.0
 
 
 def _step(ctx: Context, node: YNode | None, what: str) -> float | None:
