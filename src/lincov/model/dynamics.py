@@ -219,7 +219,8 @@ def formulate_dynamics(mission: Mission, layout: Layout, world: World, signal_sy
                 A = linear(sensor.velocity_error, "velocity_error")
                 if p.type == "rover":
                     # a rover's errors are in the body frame; velocity_error is written in the
-                    # inertial frame (host.S, the IMU's misalignment): rotate it, R(t)' A
-                    A = sp.ImmutableMatrix(sp.Matrix(world.rotation).T * sp.Matrix(A))
+                    # inertial frame (host.S, the IMU's misalignment): rotate it, C' A with
+                    # C = R(t) B0 the geographic frame of the rover's body (R(t) for a pole along +z)
+                    A = sp.ImmutableMatrix(sp.Matrix(world.body_fixed(p.body)).T * sp.Matrix(A))
                 scatter(F, v, A, f"{m.path}: velocity error into {v}")
     return F.blocks(signal_symbols), Q.blocks(signal_symbols)
