@@ -19,6 +19,7 @@ import numpy as np
 _KM = 1000.0
 _DAY = 86400.0
 _H = 60.0  # s, central-difference step of the acceleration
+J2000_JD = 2451545.0  # 2000-01-01T12:00:00 TDB
 
 
 class EphemerisError(ValueError):
@@ -79,8 +80,6 @@ class Kernel:
         a = self.epoch_jd + (t0 - _H) / _DAY
         b = self.epoch_jd + (t1 + _H) / _DAY
         if a < lo or b > hi:
-            from lincov.spec.simulation import J2000_JD
-
             def iso(jd):
                 import datetime as dt
 
