@@ -290,13 +290,25 @@ def case_stamp(mission_text: str, case: Case, backend: str) -> str:
     return json.dumps({"mission_sha256": digest, "values": [list(v) for v in case.values], "backend": backend})
 
 
+def _run_on(problem, backend: str):
+    """``lincov.run(problem, backend)`` from below the analysis layer (the
+    package's own ``run`` sits above it, beside the budget and Monte Carlo)."""
+    if backend == "numpy":
+        from lincov.engine import run as engine_run
+
+        return engine_run(problem)
+    from lincov.codegen import run_problem
+
+    return run_problem(problem, lang=backend)
+
+
 def run_case(job: Job) -> CaseOutcome:
     """Load, formulate and run one case; write its results file.  Never raises
     for a bad case (its outcome says why); a finished file is not recomputed."""
     if done(job.out, job.stamp):
         return CaseOutcome(job.case, "skipped", job.out)
-    import lincov
     from lincov.engine import NumericalError
+    from lincov.model.formulate import formulate
     from lincov.results.frames import CONTEXT_ATTR, MissionFacts
     from lincov.spec.diagnostics import SpecError
     from lincov.spec.load import load
@@ -304,8 +316,8 @@ def run_case(job: Job) -> CaseOutcome:
     head = f"case {job.case.id} ({job.case.label()})"
     try:
         mission = load(job.mission, allow_roots=job.allow_roots, text=job.text)
-        problem = lincov.formulate(mission)
-        result = lincov.run(problem, backend=job.backend)
+        problem = formulate(mission)
+        result = _run_on(problem, job.backend)
     except SpecError as exc:
         return CaseOutcome(job.case, "invalid", messages=[f"{head}: {d}" for d in exc.diagnostics])
     except NumericalError as exc:
