@@ -100,6 +100,16 @@ def compile_all(file_sets: list[dict[str, str]]) -> list[Path]:
 RS_RTOL = {"sensitivity_explicit.yaml": 1e-5}
 
 
+def engine_run(problem, progress=None):
+    """The numpy reference for the generated programs: its updates applied one
+    at a time, as the programs apply them (the engine's default blocked form is
+    held to this one by tests/engine/test_blocked_updates.py; SEMANTICS.md
+    "Blocked updates")."""
+    from lincov.engine import run
+
+    return run(problem, progress=progress, sequential=True)
+
+
 def assert_parity(rc, rn, rs_rtol: float = 1e-6) -> None:
     """ARCHITECTURE.md: every backend gives the numpy backend's variances to 1e-9
     relative (1e-12 absolute floor) and the same measurements at the same times.

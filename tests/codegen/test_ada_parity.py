@@ -29,7 +29,8 @@ from lincov.codegen import BackendError
 from lincov.codegen.ada_program import GNATFLAGS, compile_cached_ada, generate_ada, gnat_available, run_problem_ada
 from lincov.codegen.build import run_and_read
 from lincov.codegen.program import run_program
-from lincov.engine import NumericalError, run as engine_run
+from lincov.engine import NumericalError
+from codegen_support import engine_run
 from lincov.model.problem import Block, Measurement, Schedule, State, StateGroup
 from lincov.results.binary import read_binary
 

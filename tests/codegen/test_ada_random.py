@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 
 from codegen_support import HERE, assert_parity, load_module
 from lincov.codegen.ada_program import gnat_available, run_problem_ada
-from lincov.engine import run as engine_run
+from codegen_support import engine_run
 
 RANDOM = load_module(HERE / "test_codegen_random.py", "codegen_random_problems_for_ada")
 

@@ -15,7 +15,7 @@ import pytest
 
 from codegen_support import HERE, assert_parity, load_module, needs_cc, without_version
 from lincov.codegen import build, generate, write
-from lincov.engine import run as engine_run
+from codegen_support import engine_run
 from lincov.results import open_results
 
 P = load_module(HERE / "codegen_problems.py", "codegen_problems")

@@ -19,7 +19,7 @@ from codegen_support import CORPUS, RS_RTOL, assert_parity, build_corpus, needs_
 from lincov.codegen import generate
 from lincov.codegen.c import MAKEFILE
 from lincov.codegen.program import CFLAGS, compile_cached, run_and_read
-from lincov.engine import run as engine_run
+from codegen_support import engine_run
 
 pytestmark = needs_cc
 

@@ -11,7 +11,7 @@ import pytest
 from codegen_support import HERE, ROOT, assert_parity, compile_all, load_module, needs_cc
 from lincov.codegen import generate
 from lincov.codegen.program import run_program
-from lincov.engine import run as engine_run
+from codegen_support import engine_run
 from lincov.results.binary import read_binary
 
 P = load_module(HERE / "codegen_problems.py", "codegen_problems")

@@ -19,7 +19,8 @@ from codegen_support import HERE, load_module, needs_cc
 from lincov.codegen import BackendError, CodegenError, compiler_available, generate, run_problem
 from lincov.codegen.c import MissionCPrinter
 from lincov.codegen.program import run_program
-from lincov.engine import NumericalError, run as engine_run
+from lincov.engine import NumericalError
+from codegen_support import engine_run
 from lincov.model.problem import Block, T
 from lincov.results.binary import BinaryFormatError, read_binary
 

@@ -15,7 +15,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from codegen_support import assert_parity, needs_cc
 from lincov.codegen import BackendError, run_problem
-from lincov.engine import NumericalError, run as engine_run
+from lincov.engine import NumericalError
+from codegen_support import engine_run
 from lincov.model.problem import (
     Block, Measurement, Phase, Problem, Schedule, Simulation, State, StateGroup, T,
 )

@@ -25,7 +25,7 @@ from lincov.results.frames import PairRecorder
 from lincov.model.problem import Problem
 from lincov.results import Result
 
-def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Result:
+def run(problem: Problem, progress: Callable[[float], None] | None = None, sequential: bool = False) -> Result:
     """Run ``problem``; returns its Result.  ``progress(fraction)`` is called now
     and then.  Raises :class:`lincov.engine.NumericalError` when the
     covariance fails the PSD check at an output time; its ``result`` then
@@ -35,7 +35,9 @@ def run(problem: Problem, progress: Callable[[float], None] | None = None) -> Re
     sim = problem.simulation
     n = problem.n
     st = Stepper(problem)
-    times, N, nominal, update = st.times, st.N, st.nominal, st.blocked
+    # blocked by default; ``sequential=True`` applies the updates one at a time, as the generated
+    # C and Ada programs do (their parity tests compare like with like; SEMANTICS "Blocked updates")
+    times, N, nominal, update = st.times, st.N, st.nominal, (st.update if sequential else st.blocked)
     names = [s.path for s in problem.states]
     check = PSDCheck(n, problem.groups, names)
 
