@@ -191,10 +191,27 @@ SENSOR_CASES = {
         "  - {sensor: craft.doppler, other: [relay], frequency: 1 Hz}",
     ),
     "sensors/altimeter": ("      alt: {sensor: altimeter}", "      {}", "  - {sensor: craft.alt, planet: [earth], frequency: 1 Hz}"),
-    "sensors/position_fix": (
-        "      fx: {sensor: position_fix_x}\n      fy: {sensor: position_fix_y}\n      fz: {sensor: position_fix_z}",
+    "sensors/pseudorange": (
+        "      gnss: {sensor: gnss_receiver}",
         "      {}",
-        "  - {sensor: craft.fx, frequency: 1 Hz}\n  - {sensor: craft.fy, frequency: 1 Hz}\n  - {sensor: craft.fz, frequency: 1 Hz}",
+        "  - {sensor: craft.gnss, sat: [relay], frequency: 1 Hz}",
+    ),
+    "sensors/star_tracker": (
+        "      imu: {sensor: imu}\n      str: {sensor: star_tracker}",
+        "      {}",
+        "  - {sensor: craft.str, frequency: 0.5 Hz}",
+    ),
+    "sensors/target_bearing": (
+        "      az: {sensor: camera_azimuth}\n      el: {sensor: camera_elevation}",
+        "      {}",
+        "  - {sensor: craft.az, landmark: [relay], frequency: 1 Hz}\n  - {sensor: craft.el, landmark: [relay], frequency: 1 Hz}",
+    ),
+    "sensors/position_fix": (
+        "      fx: {sensor: position_fix_x}\n      fy: {sensor: position_fix_y}\n      fz: {sensor: position_fix_z}\n"
+        "      fix: {sensor: position_fix}",
+        "      {}",
+        "  - {sensor: craft.fx, frequency: 1 Hz}\n  - {sensor: craft.fy, frequency: 1 Hz}\n  - {sensor: craft.fz, frequency: 1 Hz}\n"
+        "  - {sensor: craft.fix, frequency: 0.5 Hz}",
     ),
 }
 

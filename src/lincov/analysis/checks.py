@@ -78,7 +78,7 @@ def check_outputs(mission) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     measured: dict[str, set[str]] = {}
     for sensor, target in facts.measurements:
-        measured.setdefault(sensor, set()).add(target)
+        measured.setdefault(sensor.split("[", 1)[0], set()).add(target)
     cov_times = np.asarray(mission.simulation.covariance_times, dtype=float)
 
     def expr_checks(e: Expr | None, what: str) -> None:
@@ -114,6 +114,8 @@ def check_outputs(mission) -> list[Diagnostic]:
                                               f"drop frame= or name a 3-vector such as {path.split('.')[0]}.r"))
             elif node.func == "residual_sigma":
                 args = node.args
+                if args and isinstance(args[0], X.Index) and isinstance(args[0].base, X.Name):
+                    args = (args[0].base, *args[1:])  # a component of a vector measurement
                 if not 1 <= len(args) <= 2 or node.kwargs or not all(isinstance(a, X.Name) for a in args):
                     out.append(Diagnostic(span_in(e, node.offset),
                                           f"{what}: residual_sigma() takes a measured sensor and optionally a target",

@@ -228,18 +228,23 @@ class AnalysisScope(NominalScope):
             return form
 
         def residual_sigma(args, kwargs, offset):
+            component = ""
+            if args and isinstance(args[0], X.Index) and isinstance(args[0].base, X.Name):
+                component = f"[{args[0].k}]"  # component k of a vector measurement
+                args = (args[0].base, *args[1:])
             if not 1 <= len(args) <= 2 or kwargs or not all(isinstance(a, X.Name) for a in args):
                 raise X.ExprError("residual_sigma() takes a sensor and optionally its target, "
                                   "e.g. residual_sigma(atlantis.radio, beacon_1)", offset)
-            sensor = args[0].dotted
+            sensor = args[0].dotted + component
             target = args[1].dotted if len(args) == 2 else None
             log = self.result.measurements
-            sensors = sorted({str(s) for s in log.sensor} | {m[0] for m in self.facts.measurements})
+            logged = {str(s) for s in log.sensor} | {m[0] for m in self.facts.measurements}
+            sensors = sorted(logged | {s.split("[", 1)[0] for s in logged})
             if sensor not in sensors:
                 raise X.ExprError(f"residual_sigma(): no measurement by sensor '{sensor}'", args[0].offset,
                                   _did_you_mean(sensor, sensors), end=args[0].end)
-            targets = sorted({str(g) for s, g in zip(log.sensor, log.target) if str(s) == sensor}
-                             | {g for s, g in self.facts.measurements if s == sensor})
+            targets = sorted({str(g) for s, g in zip(log.sensor, log.target) if _of_sensor(str(s), sensor)}
+                             | {g for s, g in self.facts.measurements if _of_sensor(s, sensor)})
             if target is not None and target not in targets:
                 raise X.ExprError(f"residual_sigma(): sensor '{sensor}' has no target '{target}'", args[1].offset,
                                   _did_you_mean(target, targets), end=args[1].end)
@@ -255,6 +260,13 @@ class AnalysisScope(NominalScope):
         }
 
 
+def _of_sensor(logged: str, sensor: str) -> bool:
+    """A log entry of ``sensor``: the manifestation itself, or for a vector
+    measurement (``sat1.fix`` logs ``sat1.fix[0]``...) any of its components
+    when ``sensor`` names no component."""
+    return logged == sensor or ("[" not in sensor and logged.split("[", 1)[0] == sensor)
+
+
 def residual_sigma_series(result, sensor: str, target: str | None = None) -> np.ndarray:
     """(T,) residual sigma of a sensor's measurements (of one target, or of any
     target when ``target`` is None) at the output times: the last one taken in
@@ -264,7 +276,7 @@ def residual_sigma_series(result, sensor: str, target: str | None = None) -> np.
     out = np.full(t.shape, np.nan)
     if len(log) == 0 or t.size == 0:
         return out
-    sel = ((np.asarray([str(s) for s in log.sensor]) == sensor)
+    sel = (np.asarray([_of_sensor(str(s), sensor) for s in log.sensor], dtype=bool)
            & ((np.asarray([str(g) for g in log.target]) == target) if target is not None else True)
            & np.asarray(log.taken, dtype=bool))
     if not np.any(sel):

@@ -20,7 +20,7 @@ import sympy as sp
 
 from lincov import expr as ex
 from lincov.model.expressions import build_in, fail, make_scope
-from lincov.model.layout import Layout
+from lincov.model.layout import Layout, coupled_target
 from lincov.model.problem import Block, T
 from lincov.model.signals import World
 from lincov.spec.mission import ErrorTerm, Manifestation, Mission
@@ -146,9 +146,17 @@ def formulate_dynamics(mission: Mission, layout: Layout, world: World, signal_sy
             lin_values.update(evals)
             lin_values["host.dr"] = host_dr
             lin_values["host.dv"] = host_dv
+            # coupled sensors (issue 14): host.<sensor>.<term> are the states of the host's
+            # manifestation of <sensor>; their columns are that manifestation's groups
+            coupled_syms = []
+            for ref in sensor.coupled:
+                other, term = coupled_target(mission, p.name, ref)
+                sym = term_symbols(other, term, mission.sensors[other.sensor].error_terms[term])
+                lin_values[f"host.{ref}"] = sym
+                coupled_syms.append(sym)
             lin_scope = make_scope(lin_values, world, {"host": p.name}, context=f"a rate of {sensor.name}")
             own = [(n, evals[n]) for n in sensor.error_terms if n in m.model]
-            own_syms = flatten_symbols([s for _, s in own])
+            own_syms = flatten_symbols([s for _, s in own] + coupled_syms)
             cols = own_syms + list(host_dr) + list(host_dv)
 
             def linear(e, what):

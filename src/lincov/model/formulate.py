@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import sympy as sp
 
 from lincov.model.bodies import BodySystem, stage_times
 from lincov.model.dynamics import formulate_dynamics
@@ -10,11 +11,11 @@ from lincov.model.initial import initial_covariance
 from lincov.model.layout import lay_out
 from lincov.model.measurements import formulate_measurements
 from lincov.model.pairs import kept_pairs
-from lincov.model.problem import (Body, path_indices, FixedTrajectory, OrbiterTrajectory, Phase, Problem, Simulation,
+from lincov.model.problem import (T, Body, path_indices, FixedTrajectory, OrbiterTrajectory, Phase, Problem, Simulation,
                                   TabulatedTrajectory)
 from lincov.model.signals import World, platform_signals
 from lincov.spec.diagnostics import Diagnostic
-from lincov.spec.mission import Mission, Span
+from lincov.spec.mission import Mission, Span, TrajectoryEquation
 
 
 def _bodies(mission: Mission) -> tuple[Body, ...]:
@@ -39,6 +40,41 @@ def _read_table(p, mission: Mission):
         fail(tf.span, f"trajectory of {p.name} covers {data.t[0]:g} s to {data.t[-1]:g} s, the run "
                       f"{sim.start:g} s to {sim.end:g} s", "extend the file or shorten the simulation")
     return data
+
+
+class _EquationTable:
+    """A trajectory by equation evaluated as a table: ``t r v a`` as a file's."""
+
+    def __init__(self, t, r, v, a):
+        self.t, self.r, self.v, self.a = t, r, v, a
+
+
+def _equation_table(p, mission: Mission, times: np.ndarray) -> _EquationTable:
+    """A trajectory by equation (thesis 3.2, ``trajectory: {r: ...}``): r(t), and
+    v, a given or the symbolic derivatives dr/dt, dv/dt, evaluated at every time
+    a backend reads a nominal state (``stage_times``: the step boundaries and
+    midpoints, docs/SEMANTICS.md) and handed on as a table, through the same path
+    as a file's.  A table row is returned exactly by the interpolation at its own
+    time, so every backend sees the closed form there
+    (tests/model/test_trajectory_equation.py)."""
+    from lincov.model.expressions import build_in, make_scope
+
+    eq = p.trajectory
+    world = World(mission)
+    values = {k: v for k, v in world.global_values().items() if k.split(".", 1)[0] not in mission.platforms}
+    scope = make_scope(values, world, context=f"the trajectory of {p.name}")
+    r = sp.Matrix(build_in(eq.r, scope))
+    v = sp.Matrix(build_in(eq.v, scope)) if eq.v is not None else r.diff(T)
+    a = sp.Matrix(build_in(eq.a, scope)) if eq.a is not None else v.diff(T)
+    t = np.asarray(stage_times(times), dtype=float)
+    arrays = []
+    for vec in (r, v, a):
+        f = sp.lambdify(T, list(vec), "numpy")
+        cols = [np.broadcast_to(np.asarray(c, dtype=float), t.shape) for c in f(t)]
+        arrays.append(np.ascontiguousarray(np.stack(cols, axis=1)))
+    if not all(np.isfinite(x).all() for x in arrays):
+        fail(eq.span, f"the trajectory of {p.name} is not finite over the run", "check the equations of t")
+    return _EquationTable(t, *arrays)
 
 
 def _trajectories(mission: Mission, system: BodySystem, times: np.ndarray):
@@ -74,7 +110,8 @@ def _trajectories(mission: Mission, system: BodySystem, times: np.ndarray):
                 out.append(FixedTrajectory(p.name, body.name, tuple(map(float, rb))))
         else:
             tf = p.trajectory
-            data = _read_table(p, mission)
+            equation = isinstance(tf, TrajectoryEquation)
+            data = _equation_table(p, mission, times) if equation else _read_table(p, mission)
             body = p.central_body if p.type == "vehicle" else p.body
             frame = "body_fixed" if p.type == "rover" else tf.frame
             r, v, a = data.r, data.v, data.a
@@ -89,9 +126,9 @@ def _trajectories(mission: Mission, system: BodySystem, times: np.ndarray):
                 else:  # relative to the central body, in the inertial axes
                     rc, vc, ac = system.state(body, ts)
                     R, V, A = rr + rc, vv + vc, aa + ac
-                out.append(TabulatedTrajectory(p.name, ts, R, V, A, "inertial", None, tf.file))
+                out.append(TabulatedTrajectory(p.name, ts, R, V, A, "inertial", None, "" if equation else tf.file))
             else:
-                out.append(TabulatedTrajectory(p.name, data.t, r, v, a, frame, body, tf.file))
+                out.append(TabulatedTrajectory(p.name, data.t, r, v, a, frame, body, "" if equation else tf.file))
     for name in mission.bodies:
         if system.moving(name):
             R, V, A = system.state(name, ts)

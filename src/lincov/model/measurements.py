@@ -22,18 +22,69 @@ import sympy as sp
 
 from lincov.model.dynamics import parameter_values
 from lincov.model.expressions import build_in, fail, make_scope
-from lincov.model.layout import Layout
+from lincov.model.layout import Layout, coupled_target
 from lincov.model.problem import Constraint, Measurement, Schedule, state_symbol
 from lincov.model.signals import QUANTITIES, World, signal_symbol, skew
 from lincov.spec.mission import Manifestation, Mission
+from lincov.spec.platforms import SURFACE_NAME
 
 
 @dataclass
 class Template:
-    h: sp.Expr | None  # measurement model
-    b: dict[str, sp.Expr]  # generic error-state key -> d h / d key (see _keys)
-    variance: sp.Expr
+    h: sp.Expr | None  # measurement model (a scalar, or a 3-vector for a vector measurement)
+    b: list[dict[str, sp.Expr]]  # per component: generic error-state key -> d h_k / d key
+    variance: sp.Basic  # a scalar; for a vector measurement also a 3-vector or a 3x3 matrix
     constraints: list[tuple[str, sp.Basic, str]]
+    vector: bool = False  # a vector measurement: one scalar measurement per component
+
+
+def ldl(R: sp.Matrix) -> tuple[sp.Matrix, list]:
+    """R = L D L' with L unit lower triangular and D = diag(d): the exact,
+    square-root-free form of the Cholesky factorisation R = (L D^1/2)(L D^1/2)'.
+    Symbolic: entries may depend on the trajectory."""
+    n = R.shape[0]
+    L = sp.eye(n)
+    d: list = []
+    for j in range(n):
+        d.append(R[j, j] - sum((L[j, k] ** 2 * d[k] for k in range(j)), sp.Integer(0)))
+        for i in range(j + 1, n):
+            L[i, j] = (R[i, j] - sum((L[i, k] * L[j, k] * d[k] for k in range(j)), sp.Integer(0))) / d[j]
+    return L, d
+
+
+def decorrelate(rows: list[dict[int, sp.Expr]], R, models: list | None = None) -> list[tuple[dict[int, sp.Expr], sp.Basic, sp.Basic | None]]:
+    """Thesis 2.3.2: a measurement z = H x + n with correlated noise, cov(n) = R,
+    becomes independent scalar measurements z' = L^-1 z = (L^-1 H) x + L^-1 n,
+    cov(L^-1 n) = D, with R = L D L'.  Returns (sensitivity row, variance) per
+    component; the sequential scalar updates with them equal one batch update
+    with (H, R) exactly (tests/model/test_vector_measurements.py).  A scalar
+    or vector R is independent components (L = I).  ``models`` (the model h_k
+    of each component, or None) is decorrelated alike: h'_k = (L^-1 h)_k."""
+    n = len(rows)
+    models = list(models) if models is not None else [None] * n
+    if not isinstance(R, sp.MatrixBase):
+        return [(row, R, h) for row, h in zip(rows, models)]
+    if R.shape != (n, n):
+        return [(row, R[k], h) for k, (row, h) in enumerate(zip(rows, models))]
+    Rm = sp.Matrix(R)
+    if all(Rm[i, j] == 0 for i in range(n) for j in range(n) if i != j):
+        return [(row, Rm[k, k], h) for k, (row, h) in enumerate(zip(rows, models))]
+    L, d = ldl(Rm)
+    Linv = L.inv()  # unit lower triangular: exact, no division
+    out = []
+    for k in range(n):
+        row: dict[int, sp.Expr] = {}
+        h = sp.Integer(0) if models[0] is not None else None
+        for j in range(k + 1):
+            c = Linv[k, j]
+            if c == 0:
+                continue
+            for i, v in rows[j].items():
+                row[i] = row.get(i, 0) + c * v
+            if h is not None:
+                h = h + c * models[j]
+        out.append((row, d[k], h))
+    return out
 
 
 def _generic_state(prefix: str, quantity: str) -> sp.ImmutableMatrix:
@@ -154,6 +205,13 @@ class Formulator:
         for n, v in own.items():
             if n in m.model:
                 error_syms[n] = _flat(v)
+        for ref in sensor.coupled:  # coupled sensors (issue 14): host.<sensor>.<term>
+            sname, tname = ref.split(".", 1)
+            t = mission.sensors[sname].error_terms[tname]
+            sym = (sp.ImmutableMatrix([sp.Symbol(f"coupled.{ref}[{k}]", real=True) for k in range(3)])
+                   if t.shape == 3 else sp.Symbol(f"coupled.{ref}", real=True))
+            values[f"host.{ref}"] = sym
+            error_syms[f"host.{ref}"] = _flat(sym)
         error_syms["host.dr"] = list(_generic_state("host", "r"))
         # beacons have no velocity error, but a model using their velocity is still
         # sensitive to their (body-fixed) position error: kept here, folded at binding
@@ -187,35 +245,46 @@ class Formulator:
         # to host.r[k] is the sensitivity to the host's position error.
         h = None
         b: dict[str, sp.Expr] = {}
+        rows: list[dict[str, sp.Expr]] = []
+        vector = False
         if sensor.measurement is not None:
             h = build_in(sensor.measurement, scope)
-            for key_, syms in error_syms.items():
-                for k, s in enumerate(syms):
-                    d = sp.diff(h, s).xreplace(zero)
-                    if d != 0:
-                        b[f"{key_}[{k}]" if len(syms) == 3 else key_] = d
+            vector = isinstance(h, sp.MatrixBase)
+            for hk in _flat(h):  # per component of a vector measurement
+                row: dict[str, sp.Expr] = {}
+                for key_, syms in error_syms.items():
+                    for k, s in enumerate(syms):
+                        d = sp.diff(hk, s).xreplace(zero)
+                        if d != 0:
+                            row[f"{key_}[{k}]" if len(syms) == 3 else key_] = d
+                rows.append(row)
+            b = rows[0]
         if sensor.sensitivity is not None:
-            given: dict[str, sp.Expr] = {}
+            n_rows = 3 if vector else 1
+            given_rows: list[dict[str, sp.Expr]] = [{} for _ in range(n_rows)]
             for skey, e in sensor.sensitivity.items():
                 val = build_in(e, scope)
                 syms = error_syms.get(skey)
                 if syms is None:
                     continue  # a term left out of the model, or a beacon's velocity: dropped
-                vals = _flat(val)
-                if len(vals) != len(syms):
+                vals = _flat(val)  # a vector measurement's matrix: row-major, row k for component k
+                if len(vals) != len(syms) * n_rows:
                     fail(e.span, f"sensitivity {skey} has {len(vals)} components, the error state has {len(syms)}")
-                for k, v in enumerate(vals):
-                    if v != 0:
-                        given[f"{skey}[{k}]" if len(syms) == 3 else skey] = v
+                for i in range(n_rows):
+                    for k in range(len(syms)):
+                        v = vals[i * len(syms) + k]
+                        if v != 0:
+                            given_rows[i][f"{skey}[{k}]" if len(syms) == 3 else skey] = v
             if h is not None:
-                self._check_agree(sensor, b, given)
+                for derived, given in zip(rows, given_rows):
+                    self._check_agree(sensor, derived, given)
             else:
-                b = given
+                rows = given_rows
         variance = build_in(sensor.variance, scope) if sensor.variance is not None else sp.Integer(0)
         constraints = []
         for c in sensor.constraints:
             constraints.extend(self._constraint(c, scope, targets, key))
-        tpl = Template(h, b, variance, constraints)
+        tpl = Template(h, rows, variance, constraints, vector)
         self.templates[key] = tpl
         return tpl
 
@@ -310,7 +379,9 @@ class Formulator:
         return out
 
     # ---------------------------------------------------------------- binding
-    def bind(self, m: Manifestation, targets: dict[str, str], schedule: int) -> Measurement:
+    def bind(self, m: Manifestation, targets: dict[str, str], schedule: int) -> list[Measurement]:
+        """The scalar measurements of one manifestation and bound bodies: one, or
+        one per component of a vector measurement (decorrelated, ``decorrelate``)."""
         tpl = self.template(m, targets)
         mission = self.mission
         sensor_def = mission.sensors[m.sensor]
@@ -333,7 +404,91 @@ class Formulator:
         def bound(e):
             return sp.sympify(e).xreplace(sub)
 
-        # error-state key -> state index
+        rows = [self._entries(m, targets, row, bound) for row in tpl.b]
+        variance = bound(tpl.variance)
+        constraints = []
+        for kind, payload, label in tpl.constraints:
+            if kind == "expr":
+                constraints.append(Constraint("expr", bound(payload), label))
+            else:
+                constraints.extend(self._geometry(payload, m, targets))
+        constraints = tuple(constraints)
+        target = "+".join(targets.values())
+        source = (f"{sensor_def.variance.span}: variance '{sensor_def.variance.text}'"
+                  if sensor_def.variance is not None else "")
+        models = None
+        if tpl.h is not None:
+            # error terms enter h as their values: the generic term symbols of the
+            # manifestation (self.<term>), of far ends (<assoc>.<term>) and of coupled
+            # sensors (coupled.<sensor>.<term>) become the state symbols of their indices
+            # (lincov.filter evaluates h at a full state)
+            terms: dict = {}
+
+            def name_state(prefix: str, man: Manifestation, tname: str):
+                g = self.layout.group(f"{man.path}.{tname}")
+                if g.size == 1:
+                    terms[sp.Symbol(prefix, real=True)] = state_symbol(g.start)
+                for k in range(g.size):
+                    terms[sp.Symbol(f"{prefix}[{k}]", real=True)] = state_symbol(g.start + k)
+
+            owners = {"self": m}
+            for assoc, name in targets.items():
+                far = self._far_manifestation(name, m.sensor) if name in mission.platforms else None
+                if far is not None:
+                    owners[assoc] = far
+            for owner, man in owners.items():
+                for tname in man.model:
+                    name_state(f"{owner}.{tname}", man, tname)
+            for ref in sensor_def.coupled:
+                other, tname = coupled_target(mission, m.platform, ref)
+                name_state(f"coupled.{ref}", other, tname)
+            models = [bound(e).xreplace(terms) for e in _flat(tpl.h)]
+        out = []
+        for k, (entries, var, model) in enumerate(decorrelate(rows, variance, models)):
+            path = f"{m.path}[{k}]" if tpl.vector else m.path
+            sens = tuple(sorted((i, v) for i, v in entries.items() if v != 0))
+            out.append(Measurement(
+                name=f"{path}->{target}" if target else path,
+                sensor=path,  # a vector measurement's components log as sat1.fix[0], ...
+                target=target,
+                schedule=schedule,
+                sensitivity=sens,
+                variance=var,
+                constraints=constraints,
+                variance_source=source + (f" (pivot {k} of R = L D L')" if tpl.vector and isinstance(variance, sp.MatrixBase)
+                                          and variance.shape == (3, 3) and source else ""),
+                model=model,
+            ))
+        return out
+
+    def surface(self, platform: str, schedule: int) -> Measurement:
+        """A rover's surface constraint (issue 14, LANGUAGE.md section 6): its height
+        above the body's sphere, h = |r - r_body| - radius, as a pseudo-measurement of
+        variance sigma^2; b is dh/dr = unit(r - r_body)' taken symbolically, then, as
+        for every rover, turned into the body frame of its errors (``_entries``)."""
+        p = self.mission.platforms[platform]
+        sc = p.surface_constraint
+        radius = self.mission.bodies[p.body].radius
+        r = self.world.state(platform, "r")
+        d = sp.Matrix(r) - sp.Matrix(self.world.state(p.body, "r"))
+        h = sp.sqrt((d.T * d)[0]) - sp.Float(radius)
+        row = {f"host.dr[{k}]": sp.diff(h, r[k]) for k in range(3)}
+        stand_in = Manifestation(SURFACE_NAME, platform, "", "", (), (), sc.span)
+        entries = self._entries(stand_in, {}, row, sp.sympify)
+        return Measurement(
+            name=f"{platform}.{SURFACE_NAME}",
+            sensor=f"{platform}.{SURFACE_NAME}",
+            target="",
+            schedule=schedule,
+            sensitivity=tuple(sorted((i, v) for i, v in entries.items() if v != 0)),
+            variance=sp.Float(sc.sigma) ** 2,
+            variance_source=f"{sc.span}: surface_constraint sigma",
+            model=h,
+        )
+
+    def _entries(self, m: Manifestation, targets: dict[str, str], row: dict[str, sp.Expr], bound) -> dict[int, sp.Expr]:
+        """One component's sensitivity: generic error-state keys -> state indices."""
+        mission = self.mission
         entries: dict[int, sp.Expr] = {}
 
         def put(index: int, value):
@@ -352,11 +507,15 @@ class Formulator:
                 w = mission.bodies[body].rotation
             # d(R B0 r_b)/dt = skew(w) R B0 r_b (w inertial, the rotation axis)
             return rot, (sp.ImmutableMatrix(sp.Matrix(skew(w)) * sp.Matrix(rot)) if w is not None else rot)
-        for key, d in tpl.b.items():
+        for key, d in row.items():
             base, _, comp = key.partition("[")
             k = int(comp[:-1]) if comp else 0
             owner, what = base.split(".", 1) if "." in base else ("self", base)
-            if what in ("dr", "dv"):
+            if owner == "host" and what not in ("dr", "dv"):
+                # a coupled sensor's term: the host's manifestation of that sensor
+                other, term = coupled_target(mission, m.platform, what)
+                put(self.layout.group(f"{other.path}.{term}").start + k, bound(d))
+            elif what in ("dr", "dv"):
                 platform = m.platform if owner == "host" else targets[owner]
                 ptype = mission.platforms[platform].type
                 if ptype in ("beacon", "rover"):
@@ -380,46 +539,7 @@ class Formulator:
             else:  # the far end's term of a platform_with_same_sensor body
                 far = self._far_manifestation(targets[owner], m.sensor)
                 put(self.layout.group(f"{far.path}.{what}").start + k, bound(d))
-        sens = tuple(sorted((i, v) for i, v in entries.items() if v != 0))
-        constraints = []
-        for kind, payload, label in tpl.constraints:
-            if kind == "expr":
-                constraints.append(Constraint("expr", bound(payload), label))
-            else:
-                constraints.extend(self._geometry(payload, m, targets))
-        constraints = tuple(constraints)
-        model = None
-        if tpl.h is not None:
-            # error terms enter h as their values: the generic term symbols of the
-            # manifestation (self.<term>) and of far ends (<assoc>.<term>) become the
-            # state symbols of their indices (lincov.filter evaluates h at a full state)
-            terms: dict = {}
-            owners = {"self": m}
-            for assoc, name in targets.items():
-                far = self._far_manifestation(name, m.sensor) if name in mission.platforms else None
-                if far is not None:
-                    owners[assoc] = far
-            for owner, man in owners.items():
-                for tname in man.model:
-                    g = self.layout.group(f"{man.path}.{tname}")
-                    if g.size == 1:
-                        terms[sp.Symbol(f"{owner}.{tname}", real=True)] = state_symbol(g.start)
-                    for k in range(g.size):
-                        terms[sp.Symbol(f"{owner}.{tname}[{k}]", real=True)] = state_symbol(g.start + k)
-            model = bound(tpl.h).xreplace(terms)
-        target = "+".join(targets.values())
-        return Measurement(
-            name=f"{m.path}->{target}" if target else m.path,
-            sensor=m.path,
-            target=target,
-            schedule=schedule,
-            sensitivity=sens,
-            variance=bound(tpl.variance),
-            constraints=constraints,
-            variance_source=(f"{sensor_def.variance.span}: variance '{sensor_def.variance.text}'"
-                             if sensor_def.variance is not None else ""),
-            model=model,
-        )
+        return entries
 
 
 def formulate_measurements(mission: Mission, layout: Layout, world: World):
@@ -437,5 +557,9 @@ def formulate_measurements(mission: Mission, layout: Layout, world: World):
         assocs = list(sensor.associated_bodies)
         combos = itertools.product(*[md.bindings[a] for a in assocs]) if assocs else [()]
         for combo in combos:
-            measurements.append(f.bind(m, dict(zip(assocs, combo)), index))
+            measurements.extend(f.bind(m, dict(zip(assocs, combo)), index))
+    for p in mission.platforms.values():
+        if p.surface_constraint is not None:
+            schedules.append(Schedule(f"{p.name}.{SURFACE_NAME}", p.surface_constraint.frequency, ()))
+            measurements.append(f.surface(p.name, len(schedules) - 1))
     return tuple(schedules), tuple(measurements)

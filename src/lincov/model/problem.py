@@ -230,6 +230,10 @@ class Constraint:
 class Measurement:
     """One scalar measurement: a sensor manifestation bound to actual bodies.
 
+    A vector measurement is one Measurement per component, decorrelated by the
+    formulation (thesis 2.3.2, ``model/measurements.py``): ``name``
+    ``sat1.fix[0]->...`` and ``sensor`` ``sat1.fix[0]``, the component in order.
+
     ``schedule`` indexes ``Problem.schedules``; all measurements of one
     manifestation share it and are processed in the Problem's order.
     ``sensitivity`` holds the non-zero entries of b: (state index, expression).
@@ -237,7 +241,7 @@ class Measurement:
     """
 
     name: str  # "atlantis.radio->beacon_1"
-    sensor: str  # "atlantis.radio"
+    sensor: str  # "atlantis.radio" ("sat1.fix[1]": component 1 of a vector measurement)
     target: str  # "beacon_1", or "" for a sensor without associated bodies
     schedule: int
     sensitivity: tuple[tuple[int, sp.Basic], ...]

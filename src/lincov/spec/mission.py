@@ -168,9 +168,34 @@ class SensorDef:
     implementations: dict[str, Implementation]
     default_implementation: str | None
     span: Span
+    #: error terms of other sensors on the same host that this one uses (issue 14,
+    #: coupled sensors), "<sensor>.<term>" as written after ``host.``
+    coupled: tuple[str, ...] = ()
 
 
 # ------------------------------------------------------------------ platforms
+@dataclass(frozen=True)
+class TrajectoryEquation:
+    """A nominal trajectory given by expressions of t (thesis 3.2): ``r`` (m),
+    and ``v`` (m/s), ``a`` (m/s^2) or ``None`` (symbolic derivatives)."""
+
+    r: Expr
+    v: Expr | None
+    a: Expr | None
+    frame: Literal["inertial", "body_fixed"]
+    span: Span
+
+
+@dataclass(frozen=True)
+class SurfaceConstraint:
+    """A rover's height above its body's surface, h = |r - r_body| - radius,
+    taken as a measurement of zero-mean error ``sigma`` (m) at ``frequency`` (Hz)."""
+
+    sigma: float
+    frequency: float
+    span: Span
+
+
 @dataclass(frozen=True)
 class TrajectoryFile:
     file: str  # absolute path
@@ -216,7 +241,7 @@ class PlatformDef:
     type: PlatformType
     central_body: str | None  # vehicle (optional: free space), orbiter (required)
     body: str | None  # rover, beacon
-    trajectory: TrajectoryFile | None  # vehicle, rover
+    trajectory: TrajectoryFile | TrajectoryEquation | None  # vehicle, rover
     elements: Elements | None  # orbiter
     latitude: float | None  # rad, beacon
     longitude: float | None  # rad, beacon
@@ -228,6 +253,7 @@ class PlatformDef:
     sensors: dict[str, Manifestation]
     span: Span
     third_bodies: tuple[str, ...] = ()  # orbiter, vehicle: point-mass perturbing bodies
+    surface_constraint: SurfaceConstraint | None = None  # rovers (issue 14)
 
 
 # --------------------------------------------------------------- measurements

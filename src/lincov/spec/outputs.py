@@ -99,7 +99,10 @@ def output_scope(ctx: Context, tree: X.Node | None = None, measurements=()) -> X
 
     def residual(args, kwargs, offset):
         # residual_sigma(sensor) or residual_sigma(sensor, target): the target is
-        # one of the bodies the sensor's measurements bind (analysis/expressions.py)
+        # one of the bodies the sensor's measurements bind (analysis/expressions.py);
+        # residual_sigma(sensor[k]) is component k of a vector measurement
+        if args and isinstance(args[0], X.Index) and isinstance(args[0].base, X.Name):
+            args = (args[0].base, *args[1:])
         if args and isinstance(args[0], X.Name) and args[0].dotted not in manifestations and _under_invalid(ctx, args[0].dotted):
             raise Reported("already reported", offset)
         if not 1 <= len(args) <= 2 or kwargs or not isinstance(args[0], X.Name) or args[0].dotted not in manifestations:

@@ -18,7 +18,7 @@ from lincov.spec.bodies import RESERVED, elements
 from lincov.spec.context import Context, PlatformInfo
 from lincov.spec.diagnostics import did_you_mean, got
 from lincov.spec.expressions import span_at
-from lincov.spec.mission import Elements, Manifestation, PlatformDef, TrajectoryFile
+from lincov.spec.mission import Elements, Manifestation, PlatformDef, SurfaceConstraint, TrajectoryEquation, TrajectoryFile
 from lincov.spec.places import Places
 from lincov.spec.sections import (
     MANIFESTATION,
@@ -27,6 +27,7 @@ from lincov.spec.sections import (
     PLATFORM_FIELDS,
     PLATFORM_TYPES,
     PROCESS_NOISE,
+    SURFACE_CONSTRAINT,
     TRAJECTORY,
     TRAJECTORY_COLUMNS,
     TRAJECTORY_FRAMES,
@@ -34,6 +35,8 @@ from lincov.spec.sections import (
 from lincov.spec.source import YMap, YNode, YScalar
 
 #: names a manifestation cannot take (they are a platform's own paths)
+#: the surface pseudo-measurement's name in the log: ``<rover>.surface_constraint``
+SURFACE_NAME = "surface_constraint"
 MANIFESTATION_RESERVED = {"r", "v", "a", "S", "dr", "dv", "position", "velocity"}
 
 
@@ -153,6 +156,21 @@ def _platform(ctx: Context, name: str, key: YScalar, m: YMap, info: PlatformInfo
             if noise is not None and any(x < 0 for x in noise):
                 shown = ", ".join(f"{x:g}" for x in noise)
                 r.error(pm.get("velocity").span, f"process_noise velocity must not be negative (got {shown})", "a noise intensity is >= 0")
+    surface = None
+    if m.get("surface_constraint") is not None:
+        sc = V.mapping(m.get("surface_constraint"), r, "surface_constraint", SURFACE_CONSTRAINT)
+        if sc is not None:
+            sigma = Q.quantity(sc.get("sigma"), "m", r, "surface_constraint sigma")
+            freq = Q.quantity(sc.get("frequency"), "Hz", r, "surface_constraint frequency")
+            if sigma is not None and sigma <= 0:
+                r.error(sc.get("sigma").span, f"surface_constraint sigma must be positive (got {sigma:g} m)",
+                        "a pseudo-measurement of the height needs a noise: e.g. 1 m")
+                sigma = None
+            if freq is not None and freq <= 0:
+                r.error(sc.get("frequency").span, f"surface_constraint frequency must be positive (got {freq:g} Hz)", "")
+                freq = None
+            if sigma is not None and freq is not None:
+                surface = SurfaceConstraint(sigma, freq, sc.span)
     attitude = None
     if m.get("attitude") is not None:
         attitude = frame_text(ctx, m.get("attitude"), "attitude")
@@ -180,11 +198,42 @@ def _platform(ctx: Context, name: str, key: YScalar, m: YMap, info: PlatformInfo
             sensors[skey.text] = man
         else:
             ctx.invalid.add(f"{name}.{skey.text}")
+    _coupled(ctx, name, sensors)
     if len(r) > n_before:
         ctx.invalid.add(name)  # kept, so later sections do not cascade; the mission is invalid anyway
     if mask is None:
         mask = 0.0
-    return PlatformDef(name, ptype, central, body, trajectory, el, lat, lon, alt, mask, noise, attitude, tuple(consider), sensors, key.span, tuple(third))  # type: ignore[arg-type]
+    if surface is not None and SURFACE_NAME in sensors:
+        r.error(sensors[SURFACE_NAME].span, f"'{SURFACE_NAME}' cannot name a sensor of '{name}', which has a surface_constraint",
+                "the surface pseudo-measurement is logged under that name: choose another")
+    return PlatformDef(name, ptype, central, body, trajectory, el, lat, lon, alt, mask, noise, attitude, tuple(consider), sensors, key.span, tuple(third), surface)  # type: ignore[arg-type]
+
+
+def coupled_manifestation(sensors: dict[str, Manifestation], sensor: str) -> list[Manifestation]:
+    """The host's manifestations of sensor definition ``sensor`` (a coupled
+    reference ``host.<sensor>.<term>`` needs exactly one)."""
+    return [m for m in sensors.values() if m.sensor == sensor]
+
+
+def _coupled(ctx: Context, platform: str, sensors: dict[str, Manifestation]) -> None:
+    """Coupled sensors (issue 14): a sensor using ``host.<sensor>.<term>`` needs
+    its host to carry exactly one manifestation of <sensor>, modelling <term>."""
+    for man in sensors.values():
+        sensor = ctx.sensors.get(man.sensor)
+        for ref in sensor.coupled if sensor is not None else ():
+            other, term = ref.split(".", 1)
+            found = coupled_manifestation(sensors, other)
+            uses = f"sensor '{man.name}' of '{platform}' ({man.sensor}) uses host.{ref}"
+            if not found:
+                ctx.report.error(man.span, f"{uses}, but '{platform}' carries no '{other}' sensor",
+                                 f"mount one on '{platform}': sensors: {{{other}: {{sensor: {other}}}}}")
+            elif len(found) > 1:
+                ctx.report.error(man.span, f"{uses}, but '{platform}' carries {len(found)} '{other}' sensors "
+                                 f"({', '.join(m.name for m in found)}): host.{other} is ambiguous",
+                                 f"keep one '{other}' sensor on '{platform}'")
+            elif term not in found[0].model:
+                ctx.report.error(man.span, f"{uses}, but {found[0].path} does not model '{term}'",
+                                 f"add '{term}' to the model of {found[0].path}")
 
 
 def frame_text(ctx: Context, node: YNode, what: str) -> str | None:
@@ -210,6 +259,12 @@ def _trajectory(ctx: Context, node: YNode, what: str, ptype: str, central: str |
     tm = V.mapping(node, r, f"trajectory of {what}", TRAJECTORY)
     if tm is None:
         return None
+    if tm.get("r") is not None or tm.get("file") is None:
+        return _trajectory_equation(ctx, tm, what, ptype, central)
+    for k in ("v", "a"):
+        if tm.get(k) is not None:
+            r.error(tm.key_node(k).span, f"trajectory '{k}' goes with 'r' (equations of t), not with a file",
+                    "a file's velocity and acceleration are its columns")
     file = V.text(tm.get("file"), r, "trajectory file")
     path = None
     if file is not None:
@@ -247,9 +302,53 @@ def _trajectory(ctx: Context, node: YNode, what: str, ptype: str, central: str |
     frame = V.enum(tm.get("frame"), TRAJECTORY_FRAMES, r, "trajectory frame") if tm.get("frame") is not None else default_frame
     if frame == "body_fixed" and ptype == "vehicle" and central is None:
         r.error(tm.get("frame").span, "a body_fixed trajectory needs the vehicle's central_body", "add 'central_body:' or use frame: inertial")
+    if tm.get("columns") is None:
+        r.error(tm.span, "a trajectory file needs its 'columns'", "e.g. columns: [t, x, y, z, vx, vy, vz]")
     if path is None or frame is None or tm.get("columns") is None:
         return None
     return TrajectoryFile(str(path.resolve()), tuple(cols), frame, tm.span)  # type: ignore[arg-type]
+
+
+_TRAJECTORY_UNITS = {"r": ("m", "a position"), "v": ("m/s", "a velocity"), "a": ("m/s^2", "an acceleration")}
+
+
+def _trajectory_equation(ctx: Context, tm: YMap, what: str, ptype: str, central: str | None) -> TrajectoryEquation | None:
+    """``trajectory: {r: "<3-vector of t>", v: ..., a: ...}`` (thesis 3.2): 3-vector
+    expressions of t, constants and the bodies' properties, in m, m/s, m/s^2."""
+    from lincov.spec.expressions import Expected
+
+    r = ctx.report
+    n_before = len(r)
+    if tm.get("file") is not None:
+        r.error(tm.key_node("file").span, "a trajectory takes 'file' or 'r', not both",
+                "a table (file, columns) or equations of t (r, v, a)")
+    elif tm.get("columns") is not None:
+        r.error(tm.key_node("columns").span, "trajectory 'columns' go with a file, not with 'r'", "remove 'columns'")
+    if tm.get("r") is None:
+        r.error(tm.span, f"the trajectory of {what} needs 'file' (a table) or 'r' (equations of t)",
+                "e.g. r: \"[7e6*cos(1e-3*t), 7e6*sin(1e-3*t), 0]\"")
+        return None
+    platforms = tuple(f"{p}." for p in ctx.platform_info)
+    values = {k: v for k, v in ctx.common_values().items() if not k.startswith(platforms)}
+    scope = X.Scope(values, {}, "a trajectory equation")
+    scope.unavailable = {k: "a trajectory is an equation of t, constants and bodies; platforms' states are not known there"  # type: ignore[attr-defined]
+                         for k in ctx.common_values() if k.startswith(platforms)}
+    units = ctx.common_units()
+    exprs = {}
+    for key in ("r", "v", "a"):
+        if tm.get(key) is None:
+            exprs[key] = None
+            continue
+        u, word = _TRAJECTORY_UNITS[key]
+        exprs[key], _ = ctx.checker.check(tm.get(key), scope, f"trajectory {key}", ("vector",), units,
+                                          Expected(u, word, f"the nominal {word[2:] if word.startswith('a ') else word[3:]} in SI, as a 3-vector of t"))
+    default_frame = "body_fixed" if ptype == "rover" else "inertial"
+    frame = V.enum(tm.get("frame"), TRAJECTORY_FRAMES, r, "trajectory frame") if tm.get("frame") is not None else default_frame
+    if frame == "body_fixed" and ptype == "vehicle" and central is None:
+        r.error(tm.get("frame").span, "a body_fixed trajectory needs the vehicle's central_body", "add 'central_body:' or use frame: inertial")
+    if len(r) > n_before or exprs["r"] is None or frame is None:
+        return None
+    return TrajectoryEquation(exprs["r"], exprs["v"], exprs["a"], frame, tm.span)  # type: ignore[arg-type]
 
 
 def _manifestation(ctx: Context, platform: str, key: YScalar, node: YNode) -> Manifestation | None:

@@ -214,9 +214,10 @@ SENSOR = _record(
         F("error_terms", "map:error_term"),
         F("velocity_error", "expr", doc="contribution to the host velocity-error rate"),
         F("support", "map:any", doc="support equations, in order"),
-        F("measurement", "expr"),
-        F("sensitivity", "map:any", doc="explicit sensitivity"),
-        F("variance", "expr", doc="measurement noise variance"),
+        F("measurement", "expr", doc="measurement model: a scalar, or a 3-vector (one measurement per component)"),
+        F("sensitivity", "map:any", doc="explicit sensitivity (vector measurement: a 3x3 matrix per vector state)"),
+        F("variance", "expr", doc="measurement noise variance; for a vector measurement also a 3-vector "
+          "(independent components) or a symmetric 3x3 matrix (correlated)"),
         F("constraints", "list:constraint"),
         F("implementations", "map:implementation"),
         F("default_implementation", "name"),
@@ -227,11 +228,14 @@ SENSOR = _record(
 TRAJECTORY = _record(
     "trajectory",
     (
-        F("file", "text", True, "CSV file relative to the mission file"),
-        F("columns", "enums", True, choices=TRAJECTORY_COLUMNS),
+        F("file", "text", doc="CSV file relative to the mission file (or give r)"),
+        F("columns", "enums", choices=TRAJECTORY_COLUMNS, doc="with file: which data the file holds"),
+        F("r", "expr", doc="or the position as an expression of t (m), thesis 3.2"),
+        F("v", "expr", doc="with r: the velocity (m/s); default dr/dt"),
+        F("a", "expr", doc="with r: the acceleration (m/s^2); default dv/dt"),
         F("frame", "enum", choices=TRAJECTORY_FRAMES),
     ),
-    "a tabulated trajectory",
+    "a vehicle's or rover's nominal trajectory: a table (file, columns) or equations of t (r, v, a)",
 )
 ELEMENTS = _record(
     "elements",
@@ -247,6 +251,14 @@ ELEMENTS = _record(
 )
 PROCESS_NOISE = _record(
     "process_noise", (F("velocity", "quantity_or_vector", True, "m^2/s^3, scalar or per axis"),), "process noise"
+)
+SURFACE_CONSTRAINT = _record(
+    "surface_constraint",
+    (
+        F("sigma", "quantity", True, "1-sigma of the height above the surface, m"),
+        F("frequency", "quantity", True, "Hz"),
+    ),
+    "a rover's height above its body's surface as a pseudo-measurement",
 )
 MANIFESTATION = _record(
     "manifestation",
@@ -274,6 +286,7 @@ PLATFORM = _record(
         F("altitude", "quantity"),
         F("elevation_mask", "quantity"),
         F("process_noise", "ref:process_noise"),
+        F("surface_constraint", "ref:surface_constraint", doc="rovers: height above the surface as a pseudo-measurement"),
         F("attitude", "text", doc="frame of the platform body axes"),
         F("consider", "enums", choices=("position", "velocity")),
         F("sensors", "map:manifestation"),
@@ -283,7 +296,8 @@ PLATFORM = _record(
 #: per platform type: fields required, and fields allowed besides type/description/sensors/consider
 PLATFORM_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
     "vehicle": {"required": ("trajectory",), "allowed": ("central_body", "trajectory", "process_noise", "attitude", "third_bodies")},
-    "rover": {"required": ("body", "trajectory"), "allowed": ("body", "trajectory", "process_noise", "attitude")},
+    "rover": {"required": ("body", "trajectory"),
+              "allowed": ("body", "trajectory", "process_noise", "surface_constraint", "attitude")},
     "orbiter": {"required": ("central_body", "elements"), "allowed": ("central_body", "elements", "process_noise", "attitude", "third_bodies")},
     "beacon": {
         "required": ("body", "latitude", "longitude"),

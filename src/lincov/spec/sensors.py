@@ -53,10 +53,35 @@ def is_vector_node(node: YNode | None) -> bool:
     return isinstance(node, YSeq) or (isinstance(node, YScalar) and isinstance(node.value, str) and node.value.strip().startswith("["))
 
 
+def term_signatures(defs: dict[str, Definition]) -> dict[str, dict[str, tuple[str, int]]]:
+    """Every sensor definition's error terms as (units, shape), read without
+    diagnostics (each definition reports its own mistakes): what a coupled
+    reference ``host.<sensor>.<term>`` of another sensor needs to be checked."""
+    out: dict[str, dict[str, tuple[str, int]]] = {}
+    for name, d in defs.items():
+        terms = d.value.get("error_terms") if isinstance(d.value, YMap) else None
+        sig: dict[str, tuple[str, int]] = {}
+        for key, value in terms.entries if isinstance(terms, YMap) else []:
+            if not isinstance(value, YMap):
+                continue
+            units, shape = value.get("units"), value.get("shape")
+            units_text = units.text if isinstance(units, YScalar) else "1"
+            try:
+                Q.units_dimensionality(units_text)
+                n = int(shape.value) if isinstance(shape, YScalar) else 1
+            except (Q.UnitsError, TypeError, ValueError):
+                continue
+            if n in (1, 3):
+                sig[key.text] = (units_text, n)
+        out[name] = sig
+    return out
+
+
 def build_sensors(ctx: Context, defs: dict[str, Definition]) -> dict[str, SensorDef]:
     out: dict[str, SensorDef] = {}
+    signatures = term_signatures(defs)
     for name, d in defs.items():
-        s = _sensor(ctx, name, d)
+        s = _sensor(ctx, name, d, signatures)
         if s is not None:
             out[name] = s
     return out
@@ -74,7 +99,7 @@ def _names_map(ctx: Context, node: YNode | None, what: str, record) -> list[tupl
     return out
 
 
-def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
+def _sensor(ctx: Context, name: str, d: Definition, signatures: dict | None = None) -> SensorDef | None:
     r = ctx.report
     what = f"sensor '{name}'"
     m = V.mapping(d.value, r, what, SENSOR)
@@ -213,9 +238,20 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
             base[f"{n}.{q}"] = scalar(f"{n}.{q}")
     term_values = {n: placeholder(n, t[3]) for n, t in raw_terms.items()}
     term_values.update({n: placeholder(n, shape) for n, shape in bad_terms.items()})
+    # coupled sensors (issue 14): the error terms of another sensor manifested on the same
+    # host, host.<sensor>.<term>, in rates, velocity_error and the measurement
+    coupled_values: dict[str, object] = {}
+    coupled_units: dict[str, object] = {}
+    for other, sig in (signatures or {}).items():
+        if other == name:
+            continue
+        for tname, (tunits, tshape) in sig.items():
+            coupled_values[f"host.{other}.{tname}"] = placeholder(f"host.{other}.{tname}", tshape)
+            coupled_units[f"host.{other}.{tname}"] = tunits
     state_values = dict(term_values)
     state_values["host.dr"] = vector("host.dr")
     state_values["host.dv"] = vector("host.dv")
+    state_values.update(coupled_values)
     states = [s for v in state_values.values() for s in components(v)]
     far_terms = {}
     for a in assoc.values():
@@ -238,7 +274,7 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
         else:
             units_base[f"{a.name}.S"] = PLATFORM_UNITS["S"]
     term_units: dict[str, object] = {n: t[2] for n, t in raw_terms.items()}
-    state_units = {**term_units, "host.dr": "m", "host.dv": "m/s"}
+    state_units = {**term_units, "host.dr": "m", "host.dv": "m/s", **coupled_units}
     far_units: dict[str, object] = {n: raw_terms[n.split(".", 1)[1]][2] for n in far_terms}
     common_units = ctx.common_units()
     support_units: dict[str, object] = {}
@@ -325,21 +361,29 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
     meas_unavailable = {"host.dr": no_states_reason + "; the sensitivity is derived from the measurement", "host.dv": no_states_reason + "; the sensitivity is derived from the measurement"}
     measurement = None
     if m.get("measurement") is not None:
-        scope = make_scope({**support_values, **term_values, **far_terms}, f"the measurement of {what}", meas_unavailable)
-        measurement, _, meas_units = ck.check_units(m.get("measurement"), scope, "measurement", ("scalar",),
-                                                    make_units({**term_units, **far_units}))
+        scope = make_scope({**support_values, **term_values, **far_terms, **coupled_values}, f"the measurement of {what}", meas_unavailable)
+        measurement, meas_value, meas_units = ck.check_units(m.get("measurement"), scope, "measurement", ("scalar", "vector"),
+                                                             make_units({**term_units, **far_units, **coupled_units}))
     else:
-        meas_units = None
+        meas_units = meas_value = None
+    vector_meas = meas_value is not None and X.is_vector(meas_value)
     sens_units = make_units({})
     sensitivity, meas_units = _sensitivity(ctx, m, what, assoc, raw_terms, value_scope, sens_units, meas_units,
-                                           m.get("measurement") is not None)
+                                           m.get("measurement") is not None, vector_meas)
     variance = None
     if m.get("variance") is not None:
         expect = None
         if meas_units is not None:
             expect = Expected(meas_units ** 2, "the square of the measurement's units",
                               "a variance is alpha^2 of the measurement noise, e.g. sigma^2")
-        variance, _ = ck.check(m.get("variance"), value_scope, "variance", ("scalar",), make_units({}), expect)
+        var_shapes = ("scalar", "vector", "matrix") if vector_meas else ("scalar",)
+        variance, var_value = ck.check(m.get("variance"), value_scope, "variance", var_shapes, make_units({}), expect)
+        if variance is not None and var_value is not None and X.is_matrix(var_value):
+            _symmetric(ctx, variance, var_value)
+    if sensitivity and measurement is not None and any(n in coupled_values for n, _ in X.names_in(measurement.tree)):
+        r.error(m.key_node("sensitivity").span, f"{what}: a measurement using another sensor's terms "
+                "(host.<sensor>.<term>) takes no explicit sensitivity",
+                "remove 'sensitivity:'; the sensitivity is derived from the measurement")
     if measurement is not None and sensitivity and support_actual is not None and len(r) == n_before:
         wrt: dict[str, object] = {"host.dr": base["host.r"], "host.dv": base["host.v"]}
         for a in assoc.values():
@@ -358,11 +402,13 @@ def _sensor(ctx: Context, name: str, d: Definition) -> SensorDef | None:
     constraints = _constraints(ctx, m, what, assoc, value_scope, bad_assoc, make_units({}))
     if len(r) == n_before:
         _signs(ctx, terms, variance, meas_units, impls, params)
+    used = [e for e in [t.rate for t in terms.values()] + [velocity_error, measurement] if e is not None]
+    coupled = tuple(dict.fromkeys(n.split(".", 1)[1] for e in used for n, _ in X.names_in(e.tree) if n in coupled_values))
     if len(r) > n_before:
         return None
     return SensorDef(
         name, label, description, assoc, params, terms, support, measurement, sensitivity, variance, velocity_error,
-        tuple(constraints), impls, default_impl, d.key.span,
+        tuple(constraints), impls, default_impl, d.key.span, coupled,
     )
 
 
@@ -392,15 +438,55 @@ def _signs(ctx: Context, terms: dict[str, ErrorTerm], variance: Expr | None, mea
             if impl is not None:
                 values.update(impl.parameters)
             try:
-                numbers = [float(x) for x in components(X.to_sympy(e.tree, X.Scope(values, {}, label)))]
+                value = X.to_sympy(e.tree, X.Scope(values, {}, label))
+                if X.is_matrix(value):
+                    # a variance matrix: the pivots of R = L D L', which the formulation
+                    # decorrelates with, must all be positive
+                    numbers = [float(x) for x in ldl_pivots(sp.Matrix(value).evalf())]
+                    if numbers[-1] <= 0:
+                        where = f" with implementation '{impl.name}'" if impl is not None and used & set(params) else ""
+                        ctx.report.error(e.span, f"variance matrix must be positive definite (pivot {len(numbers) - 1} of "
+                                         f"R = L D L' is {numbers[-1]:g}{where})",
+                                         "correlated components need |correlation| < 1: check the off-diagonal entries")
+                        break
+                    continue
+                numbers = [float(x) for x in components(value)]
             except (X.ExprError, TypeError, ValueError, RecursionError):
-                break  # a name of the trajectory (or a matrix): not known at load
+                break  # a name of the trajectory: not known at load
             bad = [x for x in numbers if (x <= 0 if rule == "be positive" else x < 0)]
             if bad:
                 shown = D.show(D.si(units)) if units and D.si(units) is not None else ""
                 where = f" with implementation '{impl.name}'" if impl is not None and used & set(params) else ""
                 ctx.report.error(e.span, f"{label} must {rule} (got {bad[0]:g}{' ' + shown if shown and shown != 'dimensionless' else ''}{where})", hint)
                 break
+
+
+def ldl_pivots(R) -> list:
+    """The pivots d_k of R = L D L' (L unit lower triangular), in order; the
+    first non-positive one ends the list (nothing after it is defined).  A
+    symmetric R is positive definite exactly when every pivot is > 0."""
+    n = R.shape[0]
+    L = [[0.0] * n for _ in range(n)]
+    d: list = []
+    for j in range(n):
+        dj = R[j, j] - sum(L[j][k] ** 2 * d[k] for k in range(j))
+        d.append(dj)
+        if not dj > 0:
+            return d
+        for i in range(j + 1, n):
+            L[i][j] = (R[i, j] - sum(L[i][k] * L[j][k] * d[k] for k in range(j))) / dj
+    return d
+
+
+def _symmetric(ctx: Context, variance: Expr, value) -> None:
+    """A variance matrix is symmetric: each entry [i][j] equals [j][i] as written."""
+    for i in range(3):
+        for j in range(i + 1, 3):
+            if sp.expand(value[i, j] - value[j, i]) != 0:
+                ctx.report.error(variance.span, f"variance matrix is not symmetric: entry [{i}][{j}] is {value[i, j]}, "
+                                 f"entry [{j}][{i}] is {value[j, i]}",
+                                 "a covariance of the measurement noise is symmetric: write the same value in both")
+                return
 
 
 def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity: dict[str, Expr], wrt: dict, h_scope, s_scope) -> None:
@@ -413,7 +499,12 @@ def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity:
     h = X.to_sympy(measurement.tree, h_scope)
     derived = {}
     for key, var in wrt.items():
-        if X.is_vector(var):
+        if X.is_vector(h):  # a vector measurement: row k is the gradient of component k
+            if X.is_vector(var):
+                derived[key] = sp.ImmutableMatrix(3, 3, [sp.diff(h[i], var[j]) for i in range(3) for j in range(3)])
+            else:
+                derived[key] = sp.ImmutableMatrix(3, 1, [sp.diff(h[i], var) for i in range(3)])
+        elif X.is_vector(var):
             derived[key] = sp.ImmutableMatrix(3, 1, [sp.diff(h, var[i]) for i in range(3)])
         else:
             derived[key] = sp.diff(h, var)
@@ -437,7 +528,7 @@ def _check_sensitivity(ctx: Context, node: YMap, measurement: Expr, sensitivity:
         d = derived[key]
         try:
             for point in points:
-                a = numbers(g, point) if g is not None else [0.0] * (3 if X.is_vector(d) else 1)
+                a = numbers(g, point) if g is not None else [0.0] * len(numbers(d, point))
                 b = numbers(d, point)
                 if any(abs(x - y) > 1e-6 * max(1.0, abs(x), abs(y)) for x, y in zip(a, b)):
                     raise _Disagree(a, b)
@@ -546,10 +637,13 @@ def _implementations(ctx: Context, m: YMap, what: str, params: dict[str, Paramet
 
 
 def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict, scope: X.Scope,
-                 env: D.Units, meas_units: D.Unit, has_measurement: bool) -> tuple[dict[str, Expr] | None, D.Unit]:
+                 env: D.Units, meas_units: D.Unit, has_measurement: bool,
+                 vector_meas: bool = False) -> tuple[dict[str, Expr] | None, D.Unit]:
     """The explicit sensitivities, and the measurement's units: those of the
     measurement, or else those the first sensitivity implies (b = dh/dx is in
-    measurement units per state units), which the others must then agree with."""
+    measurement units per state units), which the others must then agree with.
+    For a vector measurement a value is a 3x3 matrix for a vector state (row k:
+    the gradient of component k) and a 3-vector for a scalar state."""
     r = ctx.report
     node = m.get("sensitivity")
     if node is None:
@@ -582,7 +676,11 @@ def _sensitivity(ctx: Context, m: YMap, what: str, assoc: dict, raw_terms: dict,
         if meas_units is not None and su is not None:
             expect = Expected(meas_units / su, f"{source} ({D.show(meas_units)}) per units of {key.text} ({D.show(su)})",
                               "a sensitivity is the derivative of the measurement with respect to the state")
-        e, val, u = ctx.checker.check_units(value, scope, f"sensitivity to {key.text}", ("vector",) if allowed[key.text] == 3 else ("scalar",), env, expect)
+        if vector_meas:
+            shapes = ("matrix",) if allowed[key.text] == 3 else ("vector",)
+        else:
+            shapes = ("vector",) if allowed[key.text] == 3 else ("scalar",)
+        e, val, u = ctx.checker.check_units(value, scope, f"sensitivity to {key.text}", shapes, env, expect)
         if e is not None and val is not None:
             out[key.text] = e
             if meas_units is None and u is not None and su is not None:

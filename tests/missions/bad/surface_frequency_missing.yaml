@@ -1,0 +1,15 @@
+# bad mission: a surface constraint needs its frequency.
+# The expected diagnostics are in surface_frequency_missing.expect (exact line, column and message).
+lincov: 1
+include: [lib:sensors/altimeter]
+bodies:
+  mars: {}
+platforms:
+  rover_1:
+    type: rover
+    body: mars
+    trajectory: {file: surface_rover.csv, columns: [t, x, y, z], frame: body_fixed}
+    surface_constraint: {sigma: 1 m}
+
+simulation: {end: 10 min, step: 1 s}
+initial_covariance: {rover_1.r: 10 m, rover_1.v: 0.1 m/s}

@@ -1,0 +1,26 @@
+# bad mission: a vector measurement's sensitivity to a vector state is a 3x3 matrix (row k: component k).
+# The expected diagnostics are in vector_sensitivity_shape.expect (exact line, column and message).
+lincov: 1
+bodies:
+  earth: {}
+sensors:
+  fix3:
+    parameters:
+      sigma: {units: m}
+    error_terms:
+      bias: {units: m, shape: 3, markov: {tau: 30 min, sigma: 5 m}}
+    measurement: host.r + bias
+    sensitivity: {host.dr: "[1, 1, 1]", bias: eye(3)}
+    variance: sigma^2
+    implementations:
+      one: {parameters: {sigma: 10 m}}
+platforms:
+  sat1:
+    type: orbiter
+    central_body: earth
+    elements: {a: 7000 km, e: 0, i: 0 deg, raan: 0 deg, argp: 0 deg, nu: 0 deg}
+    sensors: {fix: {sensor: fix3}}
+measurements:
+  - {sensor: sat1.fix, frequency: 0.1 Hz}
+simulation: {end: 10 min, step: 10 s}
+initial_covariance: {sat1.r: 1 km, sat1.v: 1 m/s}

@@ -1,0 +1,25 @@
+# bad mission: a scalar measurement takes a scalar variance, not a vector.
+# The expected diagnostics are in vector_variance_scalar_meas.expect (exact line, column and message).
+lincov: 1
+bodies:
+  earth: {}
+sensors:
+  fix3:
+    parameters:
+      sigma: {units: m}
+    error_terms:
+      bias: {units: m, shape: 3, markov: {tau: 30 min, sigma: 5 m}}
+    measurement: host.r[0] + bias[0]
+    variance: "[sigma^2, sigma^2, sigma^2]"
+    implementations:
+      one: {parameters: {sigma: 10 m}}
+platforms:
+  sat1:
+    type: orbiter
+    central_body: earth
+    elements: {a: 7000 km, e: 0, i: 0 deg, raan: 0 deg, argp: 0 deg, nu: 0 deg}
+    sensors: {fix: {sensor: fix3}}
+measurements:
+  - {sensor: sat1.fix, frequency: 0.1 Hz}
+simulation: {end: 10 min, step: 10 s}
+initial_covariance: {sat1.r: 1 km, sat1.v: 1 m/s}
