@@ -36,13 +36,12 @@ import uuid
 from dataclasses import dataclass, field
 
 import numpy as np
-import sympy as sp
 from scipy.integrate import solve_ivp
 
 from lincov.engine.expressions import Compiler
 from lincov.engine.nominal import Nominal, gravity_of
 from lincov.engine.recursion import Recording, transitions
-from lincov.model.problem import OrbiterTrajectory, Problem
+from lincov.model.problem import OrbiterTrajectory, Problem, block_entries
 
 #: Gauss-Legendre nodes and weights on [0, 1] (3 points; Abramowitz & Stegun 25.4.29)
 GL_S = 0.5 + 0.5 * np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
@@ -134,15 +133,7 @@ def _compiled(p: NonlinearPlan):
         return hit
     problem = p.problem
     comp = Compiler(problem)
-    entries: dict[tuple[int, int], sp.Basic] = {}
-    for b in problem.F:
-        m, k = b.shape
-        for i in range(m):
-            for j in range(k):
-                e = sp.sympify(b.expr[i, j])
-                if e != 0:
-                    key = (b.row0 + i, b.col0 + j)
-                    entries[key] = entries.get(key, 0) + e
+    entries = block_entries(problem.F)
     keys = sorted(entries)
     fi = np.asarray([i for i, _ in keys], dtype=int)
     fj = np.asarray([j for _, j in keys], dtype=int)

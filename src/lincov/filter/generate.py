@@ -46,6 +46,7 @@ from lincov.codegen.c import INDENT, MissionCPrinter, c_comment, c_float, c_stri
 from lincov.codegen.model import CodegenError
 from lincov.codegen.printing import CseBlocks
 from lincov.model.problem import (
+    block_entries,
     T,
     Body,
     FixedTrajectory,
@@ -224,19 +225,6 @@ class Layout:
         return [platform(s.obj)[s.quantity][s.component] for s in p.signals]
 
 
-def _dense(blocks, n: int) -> dict:
-    out: dict = {}
-    for b in blocks:
-        m, k = b.shape
-        for i in range(m):
-            for j in range(k):
-                e = sp.sympify(b.expr[i, j])
-                if e != 0:
-                    key = (b.row0 + i, b.col0 + j)
-                    out[key] = out.get(key, 0) + e
-    return out
-
-
 def nav_states(problem: Problem, platform: str) -> list[int]:
     idx = []
     for g in problem.groups:
@@ -359,7 +347,7 @@ def generate(problem: Problem, platform: str | None = None, variance_scale: floa
     w("")
     # --- F and Q
     for which, blocks in (("F", problem.F), ("Q", problem.Q)):
-        ent = _dense(blocks, n)
+        ent = block_entries(blocks)
         keys = sorted(ent)
         w(f"/* {which} at time t and signals s (dense, row-major) */")
         w(f"static void eval_{which}(double t, const double *s, double *M)")

@@ -256,6 +256,21 @@ class Measurement:
     model: sp.Basic | None = None
 
 
+def block_entries(blocks) -> dict[tuple[int, int], sp.Basic]:
+    """The non-zero entries of F or Q given as blocks, by (row, column); where
+    blocks overlap their entries add (SEMANTICS.md)."""
+    out: dict[tuple[int, int], sp.Basic] = {}
+    for b in blocks:
+        m, k = b.shape
+        for i in range(m):
+            for j in range(k):
+                e = sp.sympify(b.expr[i, j])
+                if e != 0:
+                    key = (b.row0 + i, b.col0 + j)
+                    out[key] = out.get(key, 0) + e
+    return out
+
+
 def state_symbol(index: int) -> sp.Symbol:
     """The symbol that stands for the value of error state ``index`` in
     ``Measurement.model`` (sensor error terms enter h as their values)."""
