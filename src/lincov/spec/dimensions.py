@@ -214,20 +214,23 @@ class _Pass:
         self.units(node.x)
         return None
 
-    def _VectorLit(self, node: X.VectorLit) -> Unit:
+    def _common(self, nodes, what: str, hint: str) -> Unit:
+        """The one unit of ``nodes`` (those whose unit is known); ExprError at the
+        first node that differs, saying ``what`` and both units."""
         common: Unit = None
-        first: X.Node | None = None
-        for item in node.items:
-            u = self.units(item)
+        first = None
+        for n in nodes:
+            u = self.units(n)
             if u is None:
                 continue
             if common is None:
-                common, first = u, item
+                common, first = u, n
             elif not same(common, u):
-                assert first is not None
-                raise X.ExprError(f"the components of a vector have one unit, got {self.both(first, common, item, u)}",
-                                  item.offset, "write every component in the same units", end=item.end)
+                raise X.ExprError(f"{what}, got {self.both(first, common, n, u)}", n.offset, hint, end=n.end)
         return common
+
+    def _VectorLit(self, node: X.VectorLit) -> Unit:
+        return self._common(node.items, "the components of a vector have one unit", "write every component in the same units")
 
     # -------------------------------------------------------------- calls
     def _Call(self, node: X.Call) -> Unit:
@@ -262,18 +265,7 @@ class _Pass:
                        max(1, args[1].end - args[1].offset), "atan2(y, x): y and x in the same units")
             return DIMENSIONLESS
         if f in ("min", "max"):
-            common: Unit = None
-            first = args[0]
-            for a in args:
-                u = self.units(a)
-                if u is None:
-                    continue
-                if common is None:
-                    common, first = u, a
-                elif not same(common, u):
-                    raise X.ExprError(f"{f}() takes values of the same units, got {self.both(first, common, a, u)}",
-                                      a.offset, "", end=a.end)
-            return common
+            return self._common(args, f"{f}() takes values of the same units", "")
         if f == "if":
             self.units(args[0])
             return self.alike(args[1], args[2], "if() chooses between values of the same units, got",
