@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import re
+import unicodedata
 
 from lincov.spec.diagnostics import Report, did_you_mean, got
 from lincov.spec.quantities import OUT_OF_RANGE, UnitsError, double
@@ -86,8 +87,6 @@ def text(node: YNode | None, report: Report, what: str) -> str | None:
 def _control(ch: str) -> bool:
     """A C0/C1 control or format character other than tab and line feed
     (carriage returns, escapes, NUL, bidirectional overrides ...)."""
-    import unicodedata
-
     return ch not in "\t\n" and unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp")
 
 
