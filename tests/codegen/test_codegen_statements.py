@@ -16,7 +16,9 @@ import numpy as np
 import pytest
 
 from lincov.codegen import statements as st
-from lincov.codegen.routines import block_diagonal, rk4_propagate, scalar_update, stm_propagate
+from lincov.codegen.routines import block_arrays, block_diagonal, blocked_update, rk4_propagate, stm_propagate
+from lincov.engine.updates import ScalarUpdate
+from lincov.model.blocking import SHRINK_LIMIT
 from lincov.codegen.sparsity import component_tables
 
 
@@ -86,7 +88,8 @@ class Machine:
             elif isinstance(s, st.SetIndex):
                 self.env[s.var.name] = self.index(s.value)
             elif isinstance(s, st.For):
-                for k in range(self.index(s.lo), self.index(s.hi)):
+                lo, hi = self.index(s.lo), self.index(s.hi)
+                for k in (range(hi - 1, lo - 1, -1) if s.reverse else range(lo, hi)):
                     self.env[s.var.name] = k
                     r = self.run(s.body)
                     if r is not None:
@@ -157,8 +160,33 @@ def test_block_diagonal_routines_against_numpy():
     assert Machine(_env()).call(bd_norm, A=A) == pytest.approx(np.abs(A).sum(axis=1).max(), rel=1e-14)
 
 
+def _blocked_env(n: int, nblock: int, masked: bool, consider=()) -> dict:
+    """The globals of the blocked update (routines.block_arrays), with the rank-k product
+    ``A[i][j] += sum_{l<p} G[l][i] M[l][j]`` (j >= i) that the runtimes provide, here in NumPy."""
+    sizes = {"NBLOCK": nblock, "N": n}
+    env = {"N": n, "NBLOCK": nblock, "blk_p": 0, "lower_stale": False, "consider_index": list(consider)}
+    for name, shape in block_arrays(masked).items():
+        env[name] = np.full(tuple(sizes[d] for d in shape), np.nan)  # nothing may be read before it is written
+
+    def rank_k_upper(A, p, G, M):
+        upper = np.triu_indices(n)
+        A[upper] += (G[:p].T @ M[:p])[upper]
+
+    env["rank_k_upper"] = rank_k_upper
+    return env
+
+
+def _run_blocked(env, update, flush, updates):
+    """``update`` on each ``(idx, bvals, alpha2)``, then ``update_flush``; the residual sigmas."""
+    machine = Machine(env)
+    env["update_flush"] = lambda: Machine(env).call(flush)
+    out = [machine.call(update, idx=idx, b=bv, nb=len(idx), alpha2=a2) for idx, bv, a2 in updates]
+    env["update_flush"]()
+    return out
+
+
 @pytest.mark.parametrize("form", ["optimal", "joseph", "shepperd", "reduced"])
-def test_scalar_update_against_the_closed_forms(form):
+def test_blocked_update_of_one_measurement_against_the_closed_forms(form):
     rng = np.random.default_rng(7)
     n = 6
     G = rng.normal(size=(n, n))
@@ -185,13 +213,55 @@ def test_scalar_update_against_the_closed_forms(form):
     else:
         ref = E0 + (((k / ((1 + beta) * s2 + alpha2)) - 1) ** 2 - 1) / k * np.outer(E0 @ b, E0 @ b)
     E = E0.copy()
-    env = {"N": n, "E": E, "U": np.zeros(n), "w": np.zeros(n), "wh": np.zeros(n),
-           "consider_index": list(consider), "lower_stale": False}
-    sigma = Machine(env).call(scalar_update(form, beta, consider), idx=idx, b=bvals, nb=len(idx), alpha2=alpha2)
+    env = {**_blocked_env(n, 4, bool(consider), consider), "E": E}
+    update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
+    sigma, = _run_blocked(env, update, flush, [(idx, bvals, alpha2)])
     assert sigma == pytest.approx(math.sqrt(s2), rel=1e-13)
-    assert env["lower_stale"] is True
+    assert env["lower_stale"] is True and env["blk_p"] == 0
     upper = np.triu_indices(n)
     np.testing.assert_allclose(E[upper], ref[upper], rtol=1e-11, atol=1e-12)
+
+
+@pytest.mark.parametrize("form,beta,masked", [("optimal", 0.0, False), ("reduced", 0.3, False), ("joseph", 0.2, False),
+                                              ("shepperd", 0.0, False), ("joseph", 0.2, True), ("shepperd", 0.3, True)])
+def test_blocked_update_against_the_sequential_updates(form, beta, masked):
+    """31 updates in blocks of 4 against the numpy engine's sequential ScalarUpdate, one
+    measurement at a time (its forms are held to the closed forms in tests/engine): the same
+    s2 for every update and the same E after them.  Among them a precise measurement of a
+    poorly known state (its b' E_0 b exceeds SHRINK_LIMIT s2: the block is flushed first) and
+    a zero-variance measurement of a perfectly known state (k = 0: E unchanged)."""
+    rng = np.random.default_rng(11)
+    n = 9
+    A = rng.normal(size=(n, n))
+    E0 = A @ A.T + np.diag(rng.uniform(0.5, 2.0, n))
+    E0[8, :] = E0[:, 8] = 0.0  # state 8 is known exactly
+    E0[2, 2] += 1e6  # state 2 is poorly known
+    consider = (5,) if masked else ()
+    updates = []
+    for j in range(31):
+        m = int(rng.integers(1, 4))
+        idx = sorted(rng.choice(8, size=m, replace=False).tolist())
+        updates.append((idx, rng.normal(size=m), float(rng.uniform(0.1, 2.0))))
+    updates[13] = ([2], np.array([1.0]), 1e-4)  # precise: the block flushes before it
+    updates[21] = ([8], np.array([1.0]), 0.0)  # b'Eb = 0 and alpha2 = 0: k = 0
+    ref = E0.copy()
+    seq = ScalarUpdate(n, form, beta, np.isin(np.arange(n), consider))
+    s2_ref = [seq(ref, np.asarray(idx), bv, a2) for idx, bv, a2 in updates]
+    E = E0.copy()
+    env = {**_blocked_env(n, 4, masked, consider), "E": E}
+    update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
+    flushes = []
+    def counting_flush():
+        flushes.append(env["blk_p"])
+        Machine(env).call(flush)
+    machine = Machine(env)
+    env["update_flush"] = counting_flush
+    sigmas = [machine.call(update, idx=idx, b=bv, nb=len(idx), alpha2=a2) for idx, bv, a2 in updates]
+    counting_flush()
+    assert 0 < flushes.count(4) < len(flushes)  # full blocks, and early ones (the precise update, the end)
+    np.testing.assert_allclose(sigmas, np.sqrt(np.maximum(s2_ref, 0.0)), rtol=1e-10, atol=1e-12)
+    upper = np.triu_indices(n)
+    np.testing.assert_allclose(E[upper], ref[upper], rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
 
 def test_printers_keep_the_tree_and_count_ada_indices_from_one():

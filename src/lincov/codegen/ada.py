@@ -31,7 +31,8 @@ from lincov.astro.rotation import pole as body_pole
 from lincov.codegen.ada_runtime import FILES as RUNTIME_FILES, SPEC as RUNTIME_SPEC
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
-from lincov.codegen.routines import block_diagonal, rk4_propagate, scalar_update, stm_propagate
+from lincov.codegen.routines import block_arrays, block_diagonal, blocked_update, rk4_propagate, stm_propagate
+from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
 from lincov.codegen.statements import AdaPrinter
 
@@ -289,7 +290,7 @@ def ada_comment(s: str) -> str:
 _num = ada_float
 
 #: the printer of the statement trees the C and Ada printers share (lincov/codegen/routines.py)
-_STATEMENTS = AdaPrinter(indent=INDENT, literal=ada_float, names={"nb": "Idx'Length"})
+_STATEMENTS = AdaPrinter(indent=INDENT, literal=ada_float, names={"nb": "Idx'Length", "NBLOCK": "N_Block"})
 
 
 def _agg(values: list[str], first: int = 1) -> str:
@@ -363,7 +364,8 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Group_Last State_Group Time_Tol E F Q Nominal_Init Nominal_At Dynamics_Init Dynamics_At Mul_F Add_Q Tile
     Symmetric_Sum Mirror FX Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
     F0s Fms Q0s Qms Q1s Om Am Sg Qd X1 X2 P2 P4 P5 Bd_Mul Bd_Mul_Bd Bd_Norm
-    Wh Consider_Index Lower_Stale Update N_Meas_Records Log_Measurement No_Index No_B Sched_Next
+    Wh Consider_Index Lower_Stale Update Update_Flush Rank_K_Upper N_Block Blk_P Blk_G Blk_M Blk_W Blk_X Blk_S Blk_L
+    Blk_Sh Blk_A Blk_R Blk_Cv Blk_T Blk_C Blk_Kh Blk_U N_Meas_Records Log_Measurement No_Index No_B Sched_Next
     Measurements_At R_Of V_Of A_Of S_Of Meas_Name Meas_Source Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
     Write_Header Run Mission Mission_Simulation Lincov_Runtime""".split()
@@ -883,17 +885,24 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         form = m.update
         add(f"{I1}--  ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero")
         add(f"{I1}--  entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2)")
-        add(f"{I1}U : Real_Array (1 .. N) := (others => 0.0);")
-        if form == "shepperd":
-            add(f"{I1}W, Wh : Real_Array (1 .. N) := (others => 0.0);")
-        elif form == "joseph":
-            add(f"{I1}Wh : Real_Array (1 .. N) := (others => 0.0);")
-        elif form == "optimal":
-            add(f"{I1}W : Real_Array (1 .. N) := (others => 0.0);")
-        if cons_idx and form in ("joseph", "shepperd"):
+        consider = tuple(i - 1 for i in cons_idx) if form in ("joseph", "shepperd") else ()
+        add(f"{I1}--  deferred and applied in blocks (SEMANTICS.md \"Blocked updates\")")
+        add(f"{I1}N_Block : constant := {program_block_size(n)};  --  updates a block (lincov.model.blocking)")
+        dims = {"NBLOCK": "N_Block", "N": "N"}
+        for name, shape in block_arrays(bool(consider)).items():
+            what = _STATEMENTS.name(name)
+            if len(shape) == 2:
+                add(f"{I1}{what} : Matrix (1 .. {dims[shape[0]]}, 1 .. {dims[shape[1]]}) := (others => (others => 0.0));")
+            else:
+                add(f"{I1}{what} : Real_Array (1 .. {dims[shape[0]]}) := (others => 0.0);")
+        add(f"{I1}Blk_P : Positive := 1;  --  deferred updates + 1")
+        if consider:
             add(f"{I1}Consider_Index : constant Index_Array := {_agg([str(i) for i in cons_idx])};")
         add(f"{I1}Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only")
-        L.extend(_STATEMENTS.function(scalar_update(form, beta, tuple(i - 1 for i in cons_idx) if form in ("joseph", "shepperd") else ())))
+        add(f"{I1}procedure Update_Flush;")
+        update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
+        L.extend(_STATEMENTS.function(update))
+        L.extend(_STATEMENTS.function(flush))
         add("")
         add(f"{I1}N_Meas_Records : Natural := 0;")
         add(f"{I1}procedure Log_Measurement (T : Long_Float; Meas : Natural; Taken : Boolean; Residual_Sigma : Long_Float) is")
@@ -1190,6 +1199,7 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     add(f"{I3}Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1")
     add(f"{I3}Measurements_At (T1);")
     if m.measurements:
+        add(f"{I3}Update_Flush;  --  the last block of the time")
         add(f"{I3}if Lower_Stale then  --  E <- symmetric again")
         add(f"{I4}Mirror (E);")
         add(f"{I4}Lower_Stale := False;")

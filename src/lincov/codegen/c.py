@@ -20,7 +20,8 @@ from sympy.printing.c import C99CodePrinter
 from lincov.astro.rotation import pole as body_pole
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
-from lincov.codegen.routines import block_diagonal, rk4_propagate, scalar_update, stm_propagate, update_arrays
+from lincov.codegen.routines import block_arrays, block_diagonal, blocked_update, rk4_propagate, stm_propagate
+from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
 from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
@@ -165,6 +166,7 @@ _ORBIT = runtime_source("c", "orbit.c")
 _TABLE = runtime_source("c", "table.c")
 
 _PSD = runtime_source("c", "psd.c")
+_RANK_K = runtime_source("c", "rank_k.c")
 
 
 # --------------------------------------------------------------------------
@@ -516,13 +518,20 @@ def print_program(model: CodeModel, version: str = "") -> str:
     beta = m.underweighting
     cons_idx = [i for i, c in enumerate(m.consider) if c]
     if m.measurements:
-        add("/* ---- scalar measurement update ---- */")
-        add("static double " + ", ".join(f"{a}[N]" for a in ("U", *update_arrays(m.update))) + ";")
-        add("static int lower_stale; /* updates write the upper triangle of E only */")
         consider = tuple(cons_idx) if m.update in ("joseph", "shepperd") else ()
+        add("/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md \"Blocked updates\") ---- */")
+        add(f"#define NBLOCK {program_block_size(n)} /* updates a block (lincov.model.blocking) */")
+        for name, shape in block_arrays(bool(consider)).items():
+            add(f"static double {name}" + "".join(f"[{d}]" for d in shape) + ";")
+        add("static int blk_p; /* deferred updates */")
+        add("static int lower_stale; /* updates write the upper triangle of E only */")
         if consider:
             add("static const int consider_index[] = {" + ", ".join(map(str, consider)) + "};")
-        L.extend(_STATEMENTS.function(scalar_update(m.update, beta, consider)))
+        add("static void update_flush(void);")
+        add(_RANK_K.strip("\n"))
+        update, flush = blocked_update(m.update, beta, consider, SHRINK_LIMIT)
+        L.extend(_STATEMENTS.function(update))
+        L.extend(_STATEMENTS.function(flush))
         add("")
         add("static uint64_t n_meas_records;")
         add("static void log_measurement(double t, int meas, int taken, double residual_sigma)")
@@ -789,6 +798,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
             add(f"{INDENT}{INDENT}orbit_step(&orbit_{p.name}, t1 - t0);")
     add(f"{INDENT}{INDENT}propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */")
     add(f"{INDENT}{INDENT}measurements_at(t1);")
+    if m.measurements:
+        add(f"{INDENT}{INDENT}update_flush(); /* the last block of the time */")
     if m.measurements:
         add(f"{INDENT}{INDENT}if (lower_stale) {{ mirror(E); lower_stale = 0; }} /* E <- symmetric again */")
     if every is None:

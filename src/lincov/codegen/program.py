@@ -35,9 +35,12 @@ from lincov.model.problem import Problem
 CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror")
 #: run_problem's own build, for this machine only (its cache key holds the machine's CPU,
 #: native_tag): -O3 vectorizes the covariance loops, -march=native uses the CPU's widest
-#: vectors; -ffp-contract=off keeps every product and sum rounded as written (no fused
-#: multiply-add), so the numbers are the -O2 build's, bit for bit (tests/codegen/test_build_flags.py)
-RUN_CFLAGS = (*CFLAGS, "-O3", "-march=native", "-ffp-contract=off")
+#: vectors (-mprefer-vector-width=512: all of them, where the CPU has 512-bit ones, for the
+#: blocked update's rank-k product); -ffp-contract=off keeps every product and sum rounded as
+#: written (no fused multiply-add), so the numbers are the -O2 build's, bit for bit
+#: (tests/codegen/test_build_flags.py)
+NATIVE_CFLAGS = ("-O3", "-march=native", "-mprefer-vector-width=512")
+RUN_CFLAGS = (*CFLAGS, *NATIVE_CFLAGS, "-ffp-contract=off")
 LANGS = ("c", "ada")
 
 
@@ -123,7 +126,7 @@ def compile_cached(files: dict[str, str], cflags: tuple[str, ...] = RUN_CFLAGS, 
         except BackendError:
             if not native:
                 raise
-            portable = [c for c in cmd if c not in ("-O3", "-march=native")]
+            portable = [c for c in cmd if c not in NATIVE_CFLAGS]
             compile_command(portable, work, "the generated program")
 
     return build_cached(cache_dir() / tag / key, "mission", "build-", files, compile_in)

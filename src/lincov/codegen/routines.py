@@ -6,8 +6,9 @@
 * :func:`rk4_propagate` - one RK4 step of the Lyapunov equation (``rk4`` integrator);
 * :func:`stm_propagate` - one step of the ``stm`` integrator (Magnus generator, scaling,
   Taylor series and doubling, E <- Phi E Phi' + Qd through the blocks);
-* :func:`scalar_update` - the scalar measurement update of the configured form
-  (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero entries of b.
+* :func:`blocked_update` - the scalar measurement updates of the configured form
+  (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred and applied in blocks (``update``,
+  ``update_flush``; the rank-k product itself is the runtimes' ``rank_k_upper``).
 """
 from __future__ import annotations
 
@@ -96,84 +97,6 @@ def block_diagonal() -> tuple[Function, ...]:
         )), Return(mx)),
         ("the infinity norm of a block-diagonal A",))
     return bd_mul, bd_mul_bd, bd_norm
-
-
-def update_arrays(form: str) -> tuple[str, ...]:
-    """The length-N work vectors :func:`scalar_update` uses besides U."""
-    return {"optimal": ("w",), "reduced": (), "joseph": ("wh",), "shepperd": ("w", "wh")}[form]
-
-
-def scalar_update(form: str, beta: float, consider: tuple[int, ...]) -> Function:
-    """``update(idx, b, nb, alpha2)`` -> residual sigma: U = E b from the upper
-    triangle of E; s2 = b' U; kd = s2 + alpha2; then the update ``form`` of the
-    upper triangle of E (the lower one is mirrored once per step); ``consider``:
-    the consider states' indices, whose underweighted gain is zeroed."""
-    E, U, w, wh = "E", "U", "w", "wh"
-    s2, kd, kh, cr, a2 = Var("s2"), Var("kd"), Var("kh"), Var("cr"), Var("alpha2")
-    c = IxVar("c")
-
-    def e(a, i, j):
-        return Ref(a, (ix(i), ix(j)))
-
-    def v(a, i):
-        return Ref(a, (ix(i),))
-
-    sigma = Cond(Cmp(">", s2, Lit(0.0)), Fn("sqrt", (s2,)), Lit(0.0))
-    body = [
-        Comment("U = E b from the upper triangle of E (the lower one is mirrored once per step)"),
-        For(I, ix(0), N, (Assign(v(U, I), Lit(0.0)),)),
-        For(Q, ix(0), ix(Count("nb")), (
-            SetIndex(c, ix(Lookup("idx", ix(Q)))),
-            For(I, ix(0), ix(c) + 1, (Assign(v(U, I), Bin("+", v(U, I), Bin("*", e(E, I, c), v("b", Q)))),)),
-            For(I, ix(c) + 1, N, (Assign(v(U, I), Bin("+", v(U, I), Bin("*", e(E, c, I), v("b", Q)))),)),
-        )),
-        For(Q, ix(0), ix(Count("nb")),
-            (Assign(s2, Bin("+", s2, Bin("*", v("b", Q), Ref(U, (ix(Lookup("idx", ix(Q))),))))),)),
-        Assign(kd, Bin("+", s2, a2)),
-        If(Logic("not", Cmp(">", kd, Lit(0.0))), (Comment("U = 0: every form leaves E unchanged"), Return(sigma))),
-        Assign(BoolVar("lower_stale"), BoolLit(True)),
-    ]
-    locals_ = [Local("s2", "real", Lit(0.0)), Local("kd", "real"), Local("c", "index")]
-
-    def upper(value) -> For:
-        return For(I, ix(0), N, (For(J, ix(I), N, (Assign(e(E, I, J), value),)),))
-
-    if form == "optimal":
-        body += [Comment("optimal: E <- E - w U', w = U / k"),
-                 For(I, ix(0), N, (Assign(v(w, I), Bin("/", v(U, I), kd)),)),
-                 upper(Bin("-", e(E, I, J), Bin("*", v(w, I), v(U, J))))]
-    else:
-        locals_.append(Local("kh", "real"))
-        body += [Comment("underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0"),
-                 Assign(kh, Bin("+", Bin("*", Bin("+", Lit(1.0), Lit(beta)), s2), a2))]
-        if form == "reduced":
-            locals_.append(Local("cr", "real"))
-            ratio = Bin("-", Bin("/", kd, kh), Lit(1.0))
-            body += [Comment("reduced: E <- E + [((k / kh) - 1)^2 - 1] / k U U' (no consider states)"),
-                     Assign(cr, Bin("/", Bin("-", Bin("*", ratio, ratio), Lit(1.0)), kd)),
-                     upper(Bin("+", e(E, I, J), Bin("*", Bin("*", cr, v(U, I)), v(U, J))))]
-        else:
-            gains = [Assign(v(w, I), Bin("/", v(U, I), kd))] if form == "shepperd" else []
-            body.append(For(I, ix(0), N, (*gains, Assign(v(wh, I), Bin("/", v(U, I), kh)))))
-            if consider:
-                body.append(For(Q, ix(0), ix(len(consider)),
-                                (Assign(Ref(wh, (ix(Lookup("consider_index", ix(Q))),)), Lit(0.0)),)))
-            if form == "shepperd":
-                body += [Comment("Shepperd: E <- E - k w w' + k (w_hat - w)(w_hat - w)' (thesis 2.5.2)"),
-                         upper(Bin("+", Bin("-", e(E, I, J), Bin("*", Bin("*", kd, v(w, I)), v(w, J))),
-                                   Bin("*", Bin("*", kd, Bin("-", v(wh, I), v(w, I))), Bin("-", v(wh, J), v(w, J)))))]
-            else:
-                body += [Comment("Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'"),
-                         Comment("      = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2)"),
-                         upper(Bin("+", Bin("-", Bin("-", e(E, I, J), Bin("*", v(wh, I), v(U, J))),
-                                            Bin("*", v(U, I), v(wh, J))),
-                                   Bin("*", Bin("*", kd, v(wh, I)), v(wh, J))))]
-    body.append(Return(sigma))
-    return Function(
-        "update", (Param("idx", "indices"), Param("b", "reals"), Param("nb", "count"), Param("alpha2", "real")),
-        "real", tuple(locals_), tuple(body),
-        ("scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero entries of b:",
-         "U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)"))
 
 
 def rk4_propagate() -> Function:
@@ -327,3 +250,242 @@ def stm_propagate() -> Function:
          Local("s", "real"), Local("alpha", "real"), Local("fs", "real"),
          Local("c", "index"), Local("jj", "index"), Local("sc", "count", Int(0))),
         body)
+
+
+#: the arrays of the blocked update (:func:`blocked_update`): name -> shape, in units of the
+#: block size ``NBLOCK`` and the states ``N``; the printers declare them as globals
+def block_arrays(consider: bool) -> dict[str, tuple[str, ...]]:
+    """The global work arrays of :func:`blocked_update` (``blk_p``, the number of deferred
+    updates, is an index the printers declare too)."""
+    rows = ("blk_w", "blk_x") if consider else ("blk_m",)
+    out = {"blk_g": ("NBLOCK", "N"), **{r: ("NBLOCK", "N") for r in rows},
+           "blk_s": ("NBLOCK", "NBLOCK"), "blk_l": ("NBLOCK", "NBLOCK"), "blk_sh": ("NBLOCK", "NBLOCK"),
+           "blk_a": ("NBLOCK",)}
+    if not consider:
+        out.update({"blk_r": ("NBLOCK", "NBLOCK"), "blk_cv": ("NBLOCK", "NBLOCK"), "blk_t": ("NBLOCK", "NBLOCK"),
+                    "blk_c": ("NBLOCK",), "blk_kh": ("NBLOCK",)})
+    else:
+        out["blk_u"] = ("N",)
+    return out
+
+
+def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_limit: float) -> tuple[Function, Function]:
+    """``update(idx, b, nb, alpha2)`` -> residual sigma and ``update_flush()``: the scalar
+    updates of one time deferred and applied in blocks of up to ``NBLOCK`` (docs/SEMANTICS.md
+    "Blocked updates"; the numpy engine's :class:`lincov.engine.updates.BlockedUpdate`, the
+    same algorithm).  ``update`` returns s2 = b' E_{j-1} b of the sequential form at once and
+    leaves E untouched; ``update_flush`` applies the deferred block to the upper triangle of E
+    and must run before E is read (the main loop calls it after the measurements of a time).
+
+    With E_0 the block's start and g_j = E_0 b_j (from the upper triangle):
+
+    * without consider states (``consider`` empty) every U_j lies in the span of the g_i:
+      U_j = sum_i R[j][i] g_i with R from the k x k matrix S[l][j] = g_l' b_j,
+      ``R[j] = e_j + sum_{i<j} c_i (R[i] . S[:, j]) R[i]``, ``s2_j = R[j] . S[:, j]`` and
+      c_j the form's rank-one coefficient (``E_new = E + c U U'``); the block is Joseph's
+      product of its steps, ``E += G' (Nm + Nm') G`` with the k x k
+      ``Nm = Cv' (Sh Cv) - Cv'``, ``Cv = (I + L)^-T (R / kh)``, ``L[i][j] = (R S)[j][i] / kh_j``
+      (i > j), ``Sh = (S + diag(alpha2)) / 2``: the n-sized work is ``M = (Nm + Nm') G`` and
+      one rank-k product ``E += G' M`` over the upper triangle;
+    * with consider states the gains are masked, so U_j = g_j + sum_{i<j} (x_i . b_j) w_i +
+      (w_i . b_j) x_i with w_i = w_hat_i and x_i = (k_i / 2) w_i - U_i, and the block is
+      ``E += V' H + H' V``, ``V = (I + L)^-T W``, ``L[i][j] = b_i . w_j``, ``H = Sh V - G``
+      (rank 2k).
+
+    An update j > 0 whose b' E_0 b exceeds ``shrink_limit`` times its s2 first flushes the block
+    (E has shrunk that far in b's direction within it) and starts the next one; an update with
+    k = s2 + alpha2 <= 0 leaves E unchanged and is not deferred."""
+    i, j, l, m, q, r = (IxVar(v) for v in ("i", "j", "l", "m", "q", "r"))
+    P = IxVar("blk_p")
+    c = IxVar("c")
+    s2, kd, kh, x, y = Var("s2"), Var("kd"), Var("kh"), Var("x"), Var("y")
+    again = BoolVar("again")
+    masked = bool(consider)
+
+    def e(a, *idx):
+        return Ref(a, tuple(ix(v) for v in idx))
+
+    def add(a, b):
+        return Bin("+", a, b)
+
+    def mul(a, b):
+        return Bin("*", a, b)
+
+    def b_dot(row) -> tuple:
+        """x = sum_q row[idx[q]] b[q]."""
+        return (Assign(x, Lit(0.0)),
+                For(q, ix(0), ix(Count("nb")),
+                    (Assign(x, add(x, mul(Ref(row[0], (ix(row[1]), ix(Lookup("idx", ix(q))))), e("b", q)))),)))
+
+    sigma = Cond(Cmp(">", s2, Lit(0.0)), Fn("sqrt", (s2,)), Lit(0.0))
+    row = [
+        Assign(again, BoolLit(False)),
+        Comment("g = E_0 b from the upper triangle of E (the block's start: E is not yet updated)"),
+        For(i, ix(0), N, (Assign(e("blk_g", P, i), Lit(0.0)),)),
+        For(q, ix(0), ix(Count("nb")), (
+            SetIndex(c, ix(Lookup("idx", ix(q)))),
+            For(i, ix(0), ix(c) + 1, (Assign(e("blk_g", P, i), add(e("blk_g", P, i), mul(e("E", i, c), e("b", q)))),)),
+            For(i, ix(c) + 1, N, (Assign(e("blk_g", P, i), add(e("blk_g", P, i), mul(e("E", c, i), e("b", q)))),)),
+        )),
+        Comment("S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p"),
+        For(l, ix(0), ix(P) + 1, (*b_dot(("blk_g", l)), Assign(e("blk_s", l, P), x), Assign(e("blk_s", P, l), x))),
+        Assign(s2, Lit(0.0)),
+    ]
+    if not masked:
+        row += [
+            Comment("U = sum_l R[p][l] g_l: R[p] = e_p + sum_{i<p} c_i (R[i] . S[:, p]) R[i]"),
+            For(l, ix(0), ix(P), (Assign(e("blk_r", P, l), Lit(0.0)),)),
+            Assign(e("blk_r", P, P), Lit(1.0)),
+            For(i, ix(0), ix(P), (
+                Assign(x, Lit(0.0)),
+                For(l, ix(0), ix(i) + 1, (Assign(x, add(x, mul(e("blk_r", i, l), e("blk_s", P, l)))),)),
+                Assign(x, mul(x, e("blk_c", i))),
+                For(l, ix(0), ix(i) + 1, (Assign(e("blk_r", P, l), add(e("blk_r", P, l), mul(x, e("blk_r", i, l)))),)),
+            )),
+            Comment("s2 = b' U = R[p] . S[:, p]"),
+            For(l, ix(0), ix(P) + 1, (Assign(s2, add(s2, mul(e("blk_r", P, l), e("blk_s", P, l)))),)),
+        ]
+    else:
+        row += [
+            Comment("U = g + sum_{l<p} (x_l . b) w_l + (w_l . b) x_l; L[p][l] = b' w_l"),
+            For(i, ix(0), N, (Assign(e("blk_u", i), e("blk_g", P, i)),)),
+            For(l, ix(0), ix(P), (
+                *b_dot(("blk_w", l)), Assign(e("blk_l", P, l), x), Assign(y, x),
+                *b_dot(("blk_x", l)),
+                For(i, ix(0), N, (Assign(e("blk_u", i), add(add(e("blk_u", i), mul(x, e("blk_w", l, i))),
+                                                            mul(y, e("blk_x", l, i)))),)),
+            )),
+            For(q, ix(0), ix(Count("nb")), (Assign(s2, add(s2, mul(e("b", q), Ref("blk_u", (ix(Lookup("idx", ix(q))),))))),)),
+        ]
+    row.append(If(Logic("and", Logic("not", IxEq(ix(P), ix(0))), Cmp(">", e("blk_s", P, P), mul(Lit(shrink_limit), s2))),
+                  (Comment("E shrank too far in b's direction within the block: apply the block first"),
+                   Call("update_flush"), Assign(again, BoolLit(True)))))
+    body = [
+        Assign(again, BoolLit(True)),
+        While(again, tuple(row)),
+        Assign(kd, add(s2, Var("alpha2"))),
+        If(Logic("not", Cmp(">", kd, Lit(0.0))), (Comment("U = 0: every form leaves E unchanged"), Return(sigma))),
+        Assign(kh, add(mul(add(Lit(1.0), Lit(beta)), s2), Var("alpha2"))),
+        Assign(e("blk_a", P), Var("alpha2")),
+    ]
+    if not masked:
+        body.append(Comment({
+            "optimal": "optimal: c = -1/k (E - w U')",
+            "reduced": "reduced: c = [(k / kh - 1)^2 - 1] / k (thesis 2.5.2)",
+            "joseph": "Joseph: c = (k / kh - 2) / kh (-w_hat U' - U w_hat' + k w_hat w_hat')",
+            "shepperd": "Shepperd: c = -1/k + k (1/kh - 1/k)^2 (-k w w' + k (w_hat - w)(w_hat - w)')"}[form]))
+        if form == "optimal":
+            coef = Bin("/", Lit(-1.0), kd)
+        elif form == "reduced":
+            ratio = Bin("-", Bin("/", kd, kh), Lit(1.0))
+            coef = Bin("/", Bin("-", mul(ratio, ratio), Lit(1.0)), kd)
+        elif form == "joseph":
+            coef = Bin("/", Bin("-", Bin("/", kd, kh), Lit(2.0)), kh)
+        else:
+            d = Bin("-", Bin("/", Lit(1.0), kh), Bin("/", Lit(1.0), kd))
+            coef = add(Bin("/", Lit(-1.0), kd), mul(mul(kd, d), d))
+        body += [Assign(e("blk_c", P), coef), Assign(e("blk_kh", P), kh)]
+    else:
+        body += [
+            Comment("w_hat = U / kh, zero on the consider states; x = (k/2) w_hat - U"),
+            For(i, ix(0), N, (Assign(e("blk_w", P, i), Bin("/", e("blk_u", i), kh)),)),
+            For(q, ix(0), ix(len(consider)), (Assign(Ref("blk_w", (ix(P), ix(Lookup("consider_index", ix(q))))), Lit(0.0)),)),
+            For(i, ix(0), N, (Assign(e("blk_x", P, i), Bin("-", mul(e("blk_w", P, i), mul(Lit(0.5), kd)), e("blk_u", i))),)),
+        ]
+    body += [
+        SetIndex(P, ix(P) + 1),
+        Assign(BoolVar("lower_stale"), BoolLit(True)),
+        If(IxEq(ix(P), ix(Count("NBLOCK"))), (Call("update_flush"),)),
+        Return(sigma),
+    ]
+    locals_ = [Local("s2", "real"), Local("kd", "real"), Local("kh", "real"), Local("x", "real"),
+               Local("c", "index"), Local("again", "bool")]
+    if masked:
+        locals_.append(Local("y", "real"))
+    update = Function(
+        "update", (Param("idx", "indices"), Param("b", "reals"), Param("nb", "count"), Param("alpha2", "real")),
+        "real", tuple(locals_), tuple(body),
+        ("scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,",
+         "E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)"))
+
+    # ---- the block
+    if not masked:
+        flush = [
+            Comment("L[i][j] = (R S)[j][i] / kh_j for i > j (b_i' w_hat_j), R S in T"),
+            For(j, ix(0), ix(P), (
+                For(i, ix(0), ix(P), (Assign(e("blk_t", j, i), Lit(0.0)),)),
+                For(l, ix(0), ix(j) + 1, (
+                    Assign(x, e("blk_r", j, l)),
+                    For(i, ix(0), ix(P), (Assign(e("blk_t", j, i), add(e("blk_t", j, i), mul(x, e("blk_s", l, i)))),)),
+                )),
+                For(i, ix(j) + 1, ix(P), (Assign(e("blk_l", i, j), Bin("/", e("blk_t", j, i), e("blk_kh", j))),)),
+            )),
+            Comment("Cv = (I + L)^-T (R / kh) by back substitution"),
+            For(j, ix(0), ix(P), (
+                For(m, ix(0), ix(P), (Assign(e("blk_cv", j, m), Lit(0.0)),)),
+                For(m, ix(0), ix(j) + 1, (Assign(e("blk_cv", j, m), Bin("/", e("blk_r", j, m), e("blk_kh", j))),)),
+                For(i, ix(j) + 1, ix(P), (
+                    Assign(x, e("blk_l", i, j)),
+                    For(m, ix(0), ix(P), (Assign(e("blk_cv", j, m), Bin("-", e("blk_cv", j, m), mul(x, e("blk_cv", i, m)))),)),
+                )),
+            ), reverse=True),
+            Comment("Sh = (S + diag(alpha2)) / 2; T = Sh Cv; Nm = Cv' T - Cv'; Sh <- Nm + Nm'"),
+            For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e("blk_sh", q, r), mul(Lit(0.5), e("blk_s", q, r))),)),
+                                  Assign(e("blk_sh", q, q), add(e("blk_sh", q, q), mul(Lit(0.5), e("blk_a", q)))))),
+            For(q, ix(0), ix(P), (
+                For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), Lit(0.0)),)),
+                For(r, ix(0), ix(P), (
+                    Assign(x, e("blk_sh", q, r)),
+                    For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), add(e("blk_t", q, m), mul(x, e("blk_cv", r, m)))),)),
+                )),
+            )),
+            For(q, ix(0), ix(P), (
+                For(m, ix(0), ix(P), (Assign(e("blk_l", q, m), Lit(0.0)),)),
+                For(r, ix(0), ix(P), (
+                    Assign(x, e("blk_cv", r, q)),
+                    For(m, ix(0), ix(P), (Assign(e("blk_l", q, m), add(e("blk_l", q, m), mul(x, e("blk_t", r, m)))),)),
+                )),
+                For(m, ix(0), ix(P), (Assign(e("blk_l", q, m), Bin("-", e("blk_l", q, m), e("blk_cv", m, q))),)),
+            )),
+            For(q, ix(0), ix(P), (For(m, ix(0), ix(P), (
+                Assign(e("blk_sh", q, m), add(e("blk_l", q, m), e("blk_l", m, q))),)),)),
+            Comment("M = (Nm + Nm') G"),
+            For(l, ix(0), ix(P), (
+                For(j, ix(0), N, (Assign(e("blk_m", l, j), Lit(0.0)),)),
+                For(m, ix(0), ix(P), (
+                    Assign(x, e("blk_sh", l, m)),
+                    For(j, ix(0), N, (Assign(e("blk_m", l, j), add(e("blk_m", l, j), mul(x, e("blk_g", m, j)))),)),
+                )),
+            )),
+            Comment("E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step)"),
+            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_g"), Name("blk_m"))),
+        ]
+    else:
+        flush = [
+            Comment("V = (I + L)^-T W by back substitution, in place of W"),
+            For(j, ix(0), ix(P), (For(i, ix(j) + 1, ix(P), (
+                Assign(x, e("blk_l", i, j)),
+                For(m, ix(0), N, (Assign(e("blk_w", j, m), Bin("-", e("blk_w", j, m), mul(x, e("blk_w", i, m)))),)),
+            )),), reverse=True),
+            Comment("H = Sh V - G in place of X, Sh = (S + diag(alpha2)) / 2"),
+            For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e("blk_sh", q, r), mul(Lit(0.5), e("blk_s", q, r))),)),
+                                  Assign(e("blk_sh", q, q), add(e("blk_sh", q, q), mul(Lit(0.5), e("blk_a", q)))))),
+            For(l, ix(0), ix(P), (
+                For(j, ix(0), N, (Assign(e("blk_x", l, j), Lit(0.0)),)),
+                For(m, ix(0), ix(P), (
+                    Assign(x, e("blk_sh", l, m)),
+                    For(j, ix(0), N, (Assign(e("blk_x", l, j), add(e("blk_x", l, j), mul(x, e("blk_w", m, j)))),)),
+                )),
+                For(j, ix(0), N, (Assign(e("blk_x", l, j), Bin("-", e("blk_x", l, j), e("blk_g", l, j))),)),
+            )),
+            Comment("E += V' H + H' V over the upper triangle (a rank-2k product as two rank-k ones)"),
+            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_w"), Name("blk_x"))),
+            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_x"), Name("blk_w"))),
+        ]
+    flush.append(SetIndex(P, ix(0)))
+    flush_locals = [Local("x", "real")]
+    update_flush = Function(
+        "update_flush", (), None, tuple(flush_locals),
+        (If(Logic("not", IxEq(ix(P), ix(0))), tuple(flush)),),
+        ("the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md \"Blocked updates\")",))
+    return update, update_flush

@@ -207,12 +207,13 @@ class SetIndex:
 
 @dataclass(frozen=True)
 class For:
-    """``for var in lo <= var < hi`` (ascending)."""
+    """``for var in lo <= var < hi``, ascending (descending when ``reverse``)."""
 
     var: IxVar
     lo: Ix
     hi: Ix
     body: tuple
+    reverse: bool = False
 
 
 @dataclass(frozen=True)
@@ -434,7 +435,10 @@ class CPrinter(_Printer):
             return [f"{pad}{self.name(s.var.name)} = {self.index(s.value)};"]
         if isinstance(s, For):
             v = self.name(s.var.name)
-            head = f"{pad}for ({v} = {self.index(s.lo)}; {v} < {self.index(s.hi)}; ++{v})"
+            if s.reverse:
+                head = f"{pad}for ({v} = {self.index(s.hi + -1)}; {v} >= {self.index(s.lo)}; --{v})"
+            else:
+                head = f"{pad}for ({v} = {self.index(s.lo)}; {v} < {self.index(s.hi)}; ++{v})"
             body = self.lines(s.body, depth + 1)
             if len(body) == 1 and not isinstance(s.body[0], If):
                 return [head, body[0]]
@@ -614,7 +618,7 @@ class AdaPrinter(_Printer):
             return [f"{pad}{self.name(s.var.name)} := {self.index(s.value)};"]
         if isinstance(s, For):
             v = self.name(s.var.name)
-            return [f"{pad}for {v} in {self.index(s.lo)} .. {self.index(s.hi, -1)} loop",
+            return [f"{pad}for {v} in {'reverse ' if s.reverse else ''}{self.index(s.lo)} .. {self.index(s.hi, -1)} loop",
                     *self.lines(s.body, depth + 1), f"{pad}end loop;"]
         if isinstance(s, If):
             out = [f"{pad}if {self.expr(s.cond)} then", *self.lines(s.then, depth + 1)]

@@ -206,47 +206,201 @@ static void propagate(double t0, double t1)
     }
 }
 
-/* ---- scalar measurement update ---- */
-static double U[N], wh[N];
+/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md "Blocked updates") ---- */
+#define NBLOCK 8 /* updates a block (lincov.model.blocking) */
+static double blk_g[NBLOCK][N];
+static double blk_m[NBLOCK][N];
+static double blk_s[NBLOCK][NBLOCK];
+static double blk_l[NBLOCK][NBLOCK];
+static double blk_sh[NBLOCK][NBLOCK];
+static double blk_a[NBLOCK];
+static double blk_r[NBLOCK][NBLOCK];
+static double blk_cv[NBLOCK][NBLOCK];
+static double blk_t[NBLOCK][NBLOCK];
+static double blk_c[NBLOCK];
+static double blk_kh[NBLOCK];
+static int blk_p; /* deferred updates */
 static int lower_stale; /* updates write the upper triangle of E only */
-/* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero entries of b:
- * U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
+static void update_flush(void);
+/* lincov C runtime, rank_k.c: the rank-k product of a blocked update; needs N.
+ * Pasted into every mission.c with measurements by lincov/codegen/c.py (the program stays one file). */
+/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for j >= i (SEMANTICS.md "Blocked updates"): row by row,
+ * in chunks of 32 columns held in registers over the p terms, so A is read and written once a
+ * block.  A chunk starts at a multiple of 32 and may write a few entries left of the diagonal:
+ * those lie in the lower triangle, which the program mirrors from the upper one before it is read.
+ * For each entry the terms are added in the order l = 0, 1, ..., p-1. */
+static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N])
+{
+    enum { W = 32 };
+    const int full = N - N % W;
+    int i, j, l, k;
+    for (i = 0; i < N; ++i) {
+        double *Ei = A[i];
+        for (j = i - i % W; j < full; j += W) {
+            double acc[W];
+            for (k = 0; k < W; ++k) acc[k] = Ei[j + k];
+            for (l = 0; l < p; ++l) {
+                const double x = G[l][i];
+                const double *Ml = &M[l][j];
+                for (k = 0; k < W; ++k) acc[k] += x * Ml[k];
+            }
+            for (k = 0; k < W; ++k) Ei[j + k] = acc[k];
+        }
+        if (full < N) {
+            const int j0 = i > full ? i : full;
+            for (k = j0; k < N; ++k) {
+                double s = Ei[k];
+                for (l = 0; l < p; ++l) s += G[l][i] * M[l][k];
+                Ei[k] = s;
+            }
+        }
+    }
+}
+/* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
+ * E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
 static double update(const int *idx, const double *b, int nb, double alpha2)
 {
-    int i, j, l;
-    double s2 = 0.0;
+    int i, l, q;
+    double s2;
     double kd;
-    int c;
     double kh;
-    /* U = E b from the upper triangle of E (the lower one is mirrored once per step) */
-    for (i = 0; i < N; ++i)
-        U[i] = 0.0;
-    for (l = 0; l < nb; ++l) {
-        c = idx[l];
-        for (i = 0; i < c + 1; ++i)
-            U[i] += E[i][c] * b[l];
-        for (i = c + 1; i < N; ++i)
-            U[i] += E[c][i] * b[l];
+    double x;
+    int c;
+    int again;
+    again = 1;
+    while (again) {
+        again = 0;
+        /* g = E_0 b from the upper triangle of E (the block's start: E is not yet updated) */
+        for (i = 0; i < N; ++i)
+            blk_g[blk_p][i] = 0.0;
+        for (q = 0; q < nb; ++q) {
+            c = idx[q];
+            for (i = 0; i < c + 1; ++i)
+                blk_g[blk_p][i] += E[i][c] * b[q];
+            for (i = c + 1; i < N; ++i)
+                blk_g[blk_p][i] += E[c][i] * b[q];
+        }
+        /* S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p */
+        for (l = 0; l < blk_p + 1; ++l) {
+            x = 0.0;
+            for (q = 0; q < nb; ++q)
+                x += blk_g[l][idx[q]] * b[q];
+            blk_s[l][blk_p] = x;
+            blk_s[blk_p][l] = x;
+        }
+        s2 = 0.0;
+        /* U = sum_l R[p][l] g_l: R[p] = e_p + sum_{i<p} c_i (R[i] . S[:, p]) R[i] */
+        for (l = 0; l < blk_p; ++l)
+            blk_r[blk_p][l] = 0.0;
+        blk_r[blk_p][blk_p] = 1.0;
+        for (i = 0; i < blk_p; ++i) {
+            x = 0.0;
+            for (l = 0; l < i + 1; ++l)
+                x += blk_r[i][l] * blk_s[blk_p][l];
+            x = x * blk_c[i];
+            for (l = 0; l < i + 1; ++l)
+                blk_r[blk_p][l] += x * blk_r[i][l];
+        }
+        /* s2 = b' U = R[p] . S[:, p] */
+        for (l = 0; l < blk_p + 1; ++l)
+            s2 += blk_r[blk_p][l] * blk_s[blk_p][l];
+        if (!(blk_p == 0) && blk_s[blk_p][blk_p] > 100.0 * s2) {
+            /* E shrank too far in b's direction within the block: apply the block first */
+            update_flush();
+            again = 1;
+        }
     }
-    for (l = 0; l < nb; ++l)
-        s2 += b[l] * U[idx[l]];
     kd = s2 + alpha2;
     if (!(kd > 0.0)) {
         /* U = 0: every form leaves E unchanged */
         return (s2 > 0.0 ? sqrt(s2) : 0.0);
     }
-    lower_stale = 1;
-    /* underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0 */
     kh = (1.0 + 0.0) * s2 + alpha2;
-    for (i = 0; i < N; ++i)
-        wh[i] = U[i] / kh;
-    /* Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat' */
-    /*       = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2) */
-    for (i = 0; i < N; ++i) {
-        for (j = i; j < N; ++j)
-            E[i][j] = E[i][j] - wh[i] * U[j] - U[i] * wh[j] + kd * wh[i] * wh[j];
+    blk_a[blk_p] = alpha2;
+    /* Joseph: c = (k / kh - 2) / kh (-w_hat U' - U w_hat' + k w_hat w_hat') */
+    blk_c[blk_p] = (kd / kh - 2.0) / kh;
+    blk_kh[blk_p] = kh;
+    blk_p = blk_p + 1;
+    lower_stale = 1;
+    if (blk_p == NBLOCK) {
+        update_flush();
     }
     return (s2 > 0.0 ? sqrt(s2) : 0.0);
+}
+/* the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates") */
+static void update_flush(void)
+{
+    int i, j, l, m, q, r;
+    double x;
+    if (!(blk_p == 0)) {
+        /* L[i][j] = (R S)[j][i] / kh_j for i > j (b_i' w_hat_j), R S in T */
+        for (j = 0; j < blk_p; ++j) {
+            for (i = 0; i < blk_p; ++i)
+                blk_t[j][i] = 0.0;
+            for (l = 0; l < j + 1; ++l) {
+                x = blk_r[j][l];
+                for (i = 0; i < blk_p; ++i)
+                    blk_t[j][i] += x * blk_s[l][i];
+            }
+            for (i = j + 1; i < blk_p; ++i)
+                blk_l[i][j] = blk_t[j][i] / blk_kh[j];
+        }
+        /* Cv = (I + L)^-T (R / kh) by back substitution */
+        for (j = blk_p - 1; j >= 0; --j) {
+            for (m = 0; m < blk_p; ++m)
+                blk_cv[j][m] = 0.0;
+            for (m = 0; m < j + 1; ++m)
+                blk_cv[j][m] = blk_r[j][m] / blk_kh[j];
+            for (i = j + 1; i < blk_p; ++i) {
+                x = blk_l[i][j];
+                for (m = 0; m < blk_p; ++m)
+                    blk_cv[j][m] -= x * blk_cv[i][m];
+            }
+        }
+        /* Sh = (S + diag(alpha2)) / 2; T = Sh Cv; Nm = Cv' T - Cv'; Sh <- Nm + Nm' */
+        for (q = 0; q < blk_p; ++q) {
+            for (r = 0; r < blk_p; ++r)
+                blk_sh[q][r] = 0.5 * blk_s[q][r];
+            blk_sh[q][q] += 0.5 * blk_a[q];
+        }
+        for (q = 0; q < blk_p; ++q) {
+            for (m = 0; m < blk_p; ++m)
+                blk_t[q][m] = 0.0;
+            for (r = 0; r < blk_p; ++r) {
+                x = blk_sh[q][r];
+                for (m = 0; m < blk_p; ++m)
+                    blk_t[q][m] += x * blk_cv[r][m];
+            }
+        }
+        for (q = 0; q < blk_p; ++q) {
+            for (m = 0; m < blk_p; ++m)
+                blk_l[q][m] = 0.0;
+            for (r = 0; r < blk_p; ++r) {
+                x = blk_cv[r][q];
+                for (m = 0; m < blk_p; ++m)
+                    blk_l[q][m] += x * blk_t[r][m];
+            }
+            for (m = 0; m < blk_p; ++m)
+                blk_l[q][m] -= blk_cv[m][q];
+        }
+        for (q = 0; q < blk_p; ++q) {
+            for (m = 0; m < blk_p; ++m)
+                blk_sh[q][m] = blk_l[q][m] + blk_l[m][q];
+        }
+        /* M = (Nm + Nm') G */
+        for (l = 0; l < blk_p; ++l) {
+            for (j = 0; j < N; ++j)
+                blk_m[l][j] = 0.0;
+            for (m = 0; m < blk_p; ++m) {
+                x = blk_sh[l][m];
+                for (j = 0; j < N; ++j)
+                    blk_m[l][j] += x * blk_g[m][j];
+            }
+        }
+        /* E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step) */
+        rank_k_upper(E, blk_p, blk_g, blk_m);
+        blk_p = 0;
+    }
 }
 
 static uint64_t n_meas_records;
@@ -560,6 +714,7 @@ int main(int argc, char **argv)
         double t0 = grid[k], t1 = grid[k + 1];
         propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */
         measurements_at(t1);
+        update_flush(); /* the last block of the time */
         if (lower_stale) { mirror(E); lower_stale = 0; } /* E <- symmetric again */
         output_at(t1); /* every step */
         while (c < NCOV && cov_step[c] == k + 1) { covariance_at(t1, k + 1); ++c; }

@@ -169,53 +169,189 @@ package body Mission_Simulation is
 
    --  ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero
    --  entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2)
-   U : Real_Array (1 .. N) := (others => 0.0);
-   Wh : Real_Array (1 .. N) := (others => 0.0);
+   --  deferred and applied in blocks (SEMANTICS.md "Blocked updates")
+   N_Block : constant := 8;  --  updates a block (lincov.model.blocking)
+   Blk_G : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
+   Blk_M : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
+   Blk_S : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_L : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_Sh : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_A : Real_Array (1 .. N_Block) := (others => 0.0);
+   Blk_R : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_Cv : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_T : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_C : Real_Array (1 .. N_Block) := (others => 0.0);
+   Blk_Kh : Real_Array (1 .. N_Block) := (others => 0.0);
+   Blk_P : Positive := 1;  --  deferred updates + 1
    Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only
-   --  scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero entries of b:
-   --  U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)
+   procedure Update_Flush;
+   --  scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
+   --  E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)
    function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is
-      S2 : Long_Float := 0.0;
+      S2 : Long_Float;
       Kd : Long_Float;
-      C : Positive;
       Kh : Long_Float;
+      X : Long_Float;
+      C : Positive;
+      Again : Boolean;
    begin
-      --  U = E b from the upper triangle of E (the lower one is mirrored once per step)
-      for I in 1 .. N loop
-         U (I) := 0.0;
-      end loop;
-      for L in 1 .. Idx'Length loop
-         C := Idx (L);
-         for I in 1 .. C loop
-            U (I) := U (I) + E (I, C) * B (L);
+      Again := True;
+      while Again loop
+         Again := False;
+         --  g = E_0 b from the upper triangle of E (the block's start: E is not yet updated)
+         for I in 1 .. N loop
+            Blk_G (Blk_P, I) := 0.0;
          end loop;
-         for I in C + 1 .. N loop
-            U (I) := U (I) + E (C, I) * B (L);
+         for Q in 1 .. Idx'Length loop
+            C := Idx (Q);
+            for I in 1 .. C loop
+               Blk_G (Blk_P, I) := Blk_G (Blk_P, I) + E (I, C) * B (Q);
+            end loop;
+            for I in C + 1 .. N loop
+               Blk_G (Blk_P, I) := Blk_G (Blk_P, I) + E (C, I) * B (Q);
+            end loop;
          end loop;
-      end loop;
-      for L in 1 .. Idx'Length loop
-         S2 := S2 + B (L) * U (Idx (L));
+         --  S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p
+         for L in 1 .. Blk_P loop
+            X := 0.0;
+            for Q in 1 .. Idx'Length loop
+               X := X + Blk_G (L, Idx (Q)) * B (Q);
+            end loop;
+            Blk_S (L, Blk_P) := X;
+            Blk_S (Blk_P, L) := X;
+         end loop;
+         S2 := 0.0;
+         --  U = sum_l R[p][l] g_l: R[p] = e_p + sum_{i<p} c_i (R[i] . S[:, p]) R[i]
+         for L in 1 .. Blk_P - 1 loop
+            Blk_R (Blk_P, L) := 0.0;
+         end loop;
+         Blk_R (Blk_P, Blk_P) := 1.0;
+         for I in 1 .. Blk_P - 1 loop
+            X := 0.0;
+            for L in 1 .. I loop
+               X := X + Blk_R (I, L) * Blk_S (Blk_P, L);
+            end loop;
+            X := X * Blk_C (I);
+            for L in 1 .. I loop
+               Blk_R (Blk_P, L) := Blk_R (Blk_P, L) + X * Blk_R (I, L);
+            end loop;
+         end loop;
+         --  s2 = b' U = R[p] . S[:, p]
+         for L in 1 .. Blk_P loop
+            S2 := S2 + Blk_R (Blk_P, L) * Blk_S (Blk_P, L);
+         end loop;
+         if not (Blk_P = 1) and then Blk_S (Blk_P, Blk_P) > 100.0 * S2 then
+            --  E shrank too far in b's direction within the block: apply the block first
+            Update_Flush;
+            Again := True;
+         end if;
       end loop;
       Kd := S2 + Alpha2;
       if not (Kd > 0.0) then
          --  U = 0: every form leaves E unchanged
          return (if S2 > 0.0 then Sqrt (S2) else 0.0);
       end if;
-      Lower_Stale := True;
-      --  underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0
       Kh := (1.0 + 0.0) * S2 + Alpha2;
-      for I in 1 .. N loop
-         Wh (I) := U (I) / Kh;
-      end loop;
-      --  Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'
-      --        = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2)
-      for I in 1 .. N loop
-         for J in I .. N loop
-            E (I, J) := E (I, J) - Wh (I) * U (J) - U (I) * Wh (J) + Kd * Wh (I) * Wh (J);
-         end loop;
-      end loop;
+      Blk_A (Blk_P) := Alpha2;
+      --  Joseph: c = (k / kh - 2) / kh (-w_hat U' - U w_hat' + k w_hat w_hat')
+      Blk_C (Blk_P) := (Kd / Kh - 2.0) / Kh;
+      Blk_Kh (Blk_P) := Kh;
+      Blk_P := Blk_P + 1;
+      Lower_Stale := True;
+      if Blk_P = N_Block + 1 then
+         Update_Flush;
+      end if;
       return (if S2 > 0.0 then Sqrt (S2) else 0.0);
    end Update;
+   --  the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates")
+   procedure Update_Flush is
+      X : Long_Float;
+   begin
+      if not (Blk_P = 1) then
+         --  L[i][j] = (R S)[j][i] / kh_j for i > j (b_i' w_hat_j), R S in T
+         for J in 1 .. Blk_P - 1 loop
+            for I in 1 .. Blk_P - 1 loop
+               Blk_T (J, I) := 0.0;
+            end loop;
+            for L in 1 .. J loop
+               X := Blk_R (J, L);
+               for I in 1 .. Blk_P - 1 loop
+                  Blk_T (J, I) := Blk_T (J, I) + X * Blk_S (L, I);
+               end loop;
+            end loop;
+            for I in J + 1 .. Blk_P - 1 loop
+               Blk_L (I, J) := Blk_T (J, I) / Blk_Kh (J);
+            end loop;
+         end loop;
+         --  Cv = (I + L)^-T (R / kh) by back substitution
+         for J in reverse 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               Blk_Cv (J, M) := 0.0;
+            end loop;
+            for M in 1 .. J loop
+               Blk_Cv (J, M) := Blk_R (J, M) / Blk_Kh (J);
+            end loop;
+            for I in J + 1 .. Blk_P - 1 loop
+               X := Blk_L (I, J);
+               for M in 1 .. Blk_P - 1 loop
+                  Blk_Cv (J, M) := Blk_Cv (J, M) - X * Blk_Cv (I, M);
+               end loop;
+            end loop;
+         end loop;
+         --  Sh = (S + diag(alpha2)) / 2; T = Sh Cv; Nm = Cv' T - Cv'; Sh <- Nm + Nm'
+         for Q in 1 .. Blk_P - 1 loop
+            for R in 1 .. Blk_P - 1 loop
+               Blk_Sh (Q, R) := 0.5 * Blk_S (Q, R);
+            end loop;
+            Blk_Sh (Q, Q) := Blk_Sh (Q, Q) + 0.5 * Blk_A (Q);
+         end loop;
+         for Q in 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               Blk_T (Q, M) := 0.0;
+            end loop;
+            for R in 1 .. Blk_P - 1 loop
+               X := Blk_Sh (Q, R);
+               for M in 1 .. Blk_P - 1 loop
+                  Blk_T (Q, M) := Blk_T (Q, M) + X * Blk_Cv (R, M);
+               end loop;
+            end loop;
+         end loop;
+         for Q in 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               Blk_L (Q, M) := 0.0;
+            end loop;
+            for R in 1 .. Blk_P - 1 loop
+               X := Blk_Cv (R, Q);
+               for M in 1 .. Blk_P - 1 loop
+                  Blk_L (Q, M) := Blk_L (Q, M) + X * Blk_T (R, M);
+               end loop;
+            end loop;
+            for M in 1 .. Blk_P - 1 loop
+               Blk_L (Q, M) := Blk_L (Q, M) - Blk_Cv (M, Q);
+            end loop;
+         end loop;
+         for Q in 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               Blk_Sh (Q, M) := Blk_L (Q, M) + Blk_L (M, Q);
+            end loop;
+         end loop;
+         --  M = (Nm + Nm') G
+         for L in 1 .. Blk_P - 1 loop
+            for J in 1 .. N loop
+               Blk_M (L, J) := 0.0;
+            end loop;
+            for M in 1 .. Blk_P - 1 loop
+               X := Blk_Sh (L, M);
+               for J in 1 .. N loop
+                  Blk_M (L, J) := Blk_M (L, J) + X * Blk_G (M, J);
+               end loop;
+            end loop;
+         end loop;
+         --  E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step)
+         Rank_K_Upper (E, Blk_P, Blk_G, Blk_M);
+         Blk_P := 1;
+      end if;
+   end Update_Flush;
 
    N_Meas_Records : Natural := 0;
    procedure Log_Measurement (T : Long_Float; Meas : Natural; Taken : Boolean; Residual_Sigma : Long_Float) is
@@ -429,6 +565,7 @@ package body Mission_Simulation is
          T1 := Grid (K + 1);
          Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1
          Measurements_At (T1);
+         Update_Flush;  --  the last block of the time
          if Lower_Stale then  --  E <- symmetric again
             Mirror (E);
             Lower_Stale := False;

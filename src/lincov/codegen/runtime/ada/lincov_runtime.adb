@@ -688,4 +688,39 @@ package body Lincov_Runtime is
    function Atan2 (Y, X : Long_Float) return Long_Float is
      (if X = 0.0 and then Y = 0.0 then 0.0 else Ada.Numerics.Long_Elementary_Functions.Arctan (Y, X));
 
+   procedure Rank_K_Upper (A : in out Matrix; Stop : Positive; G, M : Matrix) is
+      W : constant := 32;  --  columns a chunk, held in Acc over the terms (as the C runtime's rank_k.c)
+      N : constant Natural := A'Length (2);
+      Full : constant Natural := N - N mod W;
+      Acc : Real_Array (0 .. W - 1);
+      J : Positive;
+      X : Long_Float;
+   begin
+      for I in 1 .. N loop
+         J := ((I - 1) / W) * W + 1;
+         while J + W - 1 <= Full loop
+            for K in 0 .. W - 1 loop
+               Acc (K) := A (I, J + K);
+            end loop;
+            for L in 1 .. Stop - 1 loop
+               X := G (L, I);
+               for K in 0 .. W - 1 loop
+                  Acc (K) := Acc (K) + X * M (L, J + K);
+               end loop;
+            end loop;
+            for K in 0 .. W - 1 loop
+               A (I, J + K) := Acc (K);
+            end loop;
+            J := J + W;
+         end loop;
+         for K in Integer'Max (I, Full + 1) .. N loop
+            X := A (I, K);
+            for L in 1 .. Stop - 1 loop
+               X := X + G (L, I) * M (L, K);
+            end loop;
+            A (I, K) := X;
+         end loop;
+      end loop;
+   end Rank_K_Upper;
+
 end Lincov_Runtime;

@@ -81,6 +81,12 @@ package Lincov_Runtime is
    function Failing_State
      (E : Matrix; State_Group, Group_First, Group_Last : Index_Array) return Natural;
 
+   --  ---- the rank-k product of a blocked update (SEMANTICS.md "Blocked updates"):
+   --  A (I, J) := A (I, J) + sum over L in 1 .. Stop - 1 of G (L, I) * M (L, J), for J >= I
+   --  (the terms added in the order L = 1, 2, ...; a few entries left of the diagonal may be
+   --  written too: the caller mirrors the upper triangle into the lower one before reading it)
+   procedure Rank_K_Upper (A : in out Matrix; Stop : Positive; G, M : Matrix);
+
    --  directory of the running program ("." when started without one)
    function Program_Directory return String;
 
