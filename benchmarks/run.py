@@ -79,6 +79,10 @@ TARGETS = {
     "update_vs_dsyr": 1.5,  # lincov c per scalar update within 1.5x dsyr
     "exponent": 2.1,  # B3 seconds per step <= n^2.1
     "rss_mb": 300.0,  # B3 n = 1600 peak RSS
+    # issue 12, on B1
+    "b1_warm_s": 1.0,  # lincov c end to end, warm cache
+    "b1_program_s": 0.5,  # the generated program alone
+    "b1_cold_s": 3.0,  # generating and compiling from an empty cache
 }
 
 
@@ -306,6 +310,9 @@ def bench_scenario(sid, path, args):
         row["c_per_update_vs_dsyr"] = row["c_s_per_update"] / row["dsyr_s"]
         if c.get("breakdown"):  # the generated program alone, without generation and reading
             row["c_program_per_update_vs_dsyr"] = c["breakdown"]["program"] / row["updates"] / row["dsyr_s"]
+    if c.get("seconds") and not args.quick and sid in ("B1", "B2"):
+        say(f"[{sid}] lincov c from an empty cache (generate + compile)")
+        row["c_cold"] = lincov_backends.c_cold_build(path)
     return row
 
 
@@ -527,6 +534,14 @@ def targets(rows, scale, memory):
         if x is not None:
             lines.append((f"{sid}: the generated program alone, per scalar update <= {TARGETS['update_vs_dsyr']}x dsyr",
                           x <= TARGETS["update_vs_dsyr"], f"{x:.3g}x"))
+    b1 = by.get("B1", {})
+    c = b1.get("contenders", {}).get("lincov-c", {})
+    cold = b1.get("c_cold") or {}
+    for what, goal, x in (("B1: lincov c end to end, warm", TARGETS["b1_warm_s"], c.get("seconds")),
+                          ("B1: the generated program alone", TARGETS["b1_program_s"], (c.get("breakdown") or {}).get("program")),
+                          ("B1: lincov c generation + compilation from an empty cache", TARGETS["b1_cold_s"],
+                           cold["generate"] + cold["compile"] if "generate" in cold else None)):
+        lines.append((f"{what} <= {goal:g} s", None if x is None else x <= goal, "not measured" if x is None else f"{x:.3g} s"))
     for name in ("lincov-c", "lincov-numpy"):
         e = scale.get(name, {}).get("exponent")
         lines.append((f"B3: {CONTENDERS[name]} s/step exponent <= {TARGETS['exponent']}",
@@ -564,6 +579,12 @@ def print_tables(report):
         )
     con.print(t)
     notes = []
+    for r in rows:
+        cold = r.get("c_cold")
+        if cold:
+            notes.append(f"  {r['scenario']} lincov c from an empty cache: " + (
+                f"[red]{cold['error']}[/]" if "error" in cold else
+                f"generate {cold['generate']:.2f} s + compile {cold['compile']:.2f} s ({cold['source_kb']:.0f} kB of source)"))
     for r in rows:
         for name, rec in r.get("contenders", {}).items():
             if rec.get("capped"):

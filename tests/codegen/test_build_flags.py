@@ -1,6 +1,6 @@
-"""run_problem's build (program.RUN_CFLAGS: -O3 -march=native -ffp-contract=off)
-gives the numbers of the portable -O2 build of the generated Makefile, bit for
-bit: no fused multiply-add, no reassociation.  The reference is the -O2
+"""run_problem's build (program.RUN_CFLAGS: -O3 -march=native -mprefer-vector-width=512
+-ffp-contract=off; ada_program.RUN_GNATFLAGS for Ada) gives the numbers of the portable
+-O2 build of the generated Makefile, bit for bit: no fused multiply-add, no reassociation.  The reference is the -O2
 build itself, which the parity tests check against the numpy engine
 (tests/codegen/test_codegen_parity.py)."""
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from codegen_support import HERE, load_module, needs_cc
-from lincov.codegen import program
+from lincov.codegen import ada_program, program
 from lincov.codegen.build import run_and_read
 
 P = load_module(HERE / "codegen_problems.py", "codegen_problems")
@@ -27,6 +27,20 @@ def test_the_native_build_gives_the_portable_numbers_bit_for_bit(make, tmp_path,
         assert a.dtype == b.dtype and a.shape == b.shape, name
         assert (a == b).all() if a.dtype == object else np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
     assert len(list((tmp_path / "c").iterdir())) == 2
+
+
+@pytest.mark.skipif(not ada_program.gnat_available(), reason="GNAT (gnatmake) is not on PATH")
+@pytest.mark.parametrize("make", [P.consider_underweight, P.orbiter_beacon])
+def test_the_native_ada_build_gives_the_portable_numbers_bit_for_bit(make, tmp_path, monkeypatch):
+    """The same for the Ada program (its runtime's rank-k product runs without the language's checks)."""
+    monkeypatch.setattr(ada_program, "cache_dir", lambda: tmp_path)
+    files = ada_program.generate_ada(make())
+    portable = run_and_read(ada_program.compile_cached_ada(files, ada_program.GNATFLAGS))
+    native = run_and_read(ada_program.compile_cached_ada(files, ada_program.RUN_GNATFLAGS))
+    for name in portable.dataset.data_vars:
+        a, b = portable.dataset[name].values, native.dataset[name].values
+        assert (a == b).all() if a.dtype == object else np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
+    assert "-march=native" in ada_program.RUN_GNATFLAGS and ada_program.GNATFLAGS == ada_program.RUN_GNATFLAGS[:len(ada_program.GNATFLAGS)]
 
 
 @needs_cc

@@ -23,9 +23,13 @@ from lincov.codegen.build import (
     version,
 )
 from lincov.codegen.model import build as build_model
+from lincov.codegen.program import NATIVE_CFLAGS, native_tag
 from lincov.model.problem import Problem
 
 GNATFLAGS = ada_printer.GNATFLAGS
+#: run_problem_ada's own build, for this machine only (as program.RUN_CFLAGS for C: the cache
+#: key holds the CPU): vectorized for this CPU, every product and sum rounded as written
+RUN_GNATFLAGS = (*GNATFLAGS, *NATIVE_CFLAGS, "-ffp-contract=off")
 MISSING = (
     "GNAT (gnatmake) was not found on PATH; the ada backend needs it "
     "(Debian/Ubuntu: apt-get install gnat); use the numpy or c backend"
@@ -47,11 +51,12 @@ def generate_ada(problem: Problem) -> dict[str, str]:
     return files
 
 
-def _runtime_cached(runtime: dict[str, str], flags: tuple[str, ...], root: Path) -> Path:
+def _runtime_cached(runtime: dict[str, str], flags: tuple[str, ...], root: Path, cpu: tuple[str, ...] = ()) -> Path:
     """The fixed package ``lincov_runtime`` compiled once per sha256 of its
-    sources and the flags, shared by every program's build (gnatmake finds
-    its up-to-date objects through -aI/-aO and does not recompile them)."""
-    target = root / ("runtime-" + sources_hash(runtime, ("gnatmake", *flags))[:32])
+    sources, the flags and ``cpu`` (the CPU of a -march=native build), shared by
+    every program's build (gnatmake finds its up-to-date objects through -aI/-aO
+    and does not recompile them)."""
+    target = root / ("runtime-" + sources_hash(runtime, ("gnatmake", *flags, *cpu))[:32])
     cmd = ["gnatmake", "-q", "-c", *flags, "lincov_runtime.adb"]
     return build_cached(target, "lincov_runtime.ali", "runtime-", runtime,
                         lambda work: compile_command(cmd, work, "lincov_runtime", output="both"))
@@ -63,14 +68,15 @@ def compile_cached_ada(files: dict[str, str], flags: tuple[str, ...] = GNATFLAGS
     trajectory files.  BackendError when GNAT is missing or the build fails."""
     if not gnat_available():
         raise BackendError(MISSING, 2)
-    key = sources_hash(files, ("gnatmake", *flags))
+    cpu = (native_tag(),) if "-march=native" in flags else ()
+    key = sources_hash(files, ("gnatmake", *flags, *cpu))
     root = cache_dir() / "ada"
     target = root / key
     if (target / "mission").exists():
         return target
     root.mkdir(parents=True, exist_ok=True)
     runtime = {k: v for k, v in files.items() if k.startswith("lincov_runtime.")}
-    rt_dir = _runtime_cached(runtime, flags, root) if runtime else None
+    rt_dir = _runtime_cached(runtime, flags, root, cpu) if runtime else None
     own = {k: v for k, v in files.items() if rt_dir is None or k not in runtime}
     search = [f"-aI{rt_dir}", f"-aO{rt_dir}"] if rt_dir is not None else []
     cmd = ["gnatmake", "-q", *flags, *search, "-o", "mission", "mission.adb"]
@@ -90,4 +96,4 @@ def run_problem_ada(problem: Problem, progress=None):
         raise BackendError(MISSING, 2)
     from lincov.codegen.program import generate_cached
 
-    return run_and_read(compile_cached_ada(generate_cached(problem, "ada")), progress=progress)
+    return run_and_read(compile_cached_ada(generate_cached(problem, "ada"), RUN_GNATFLAGS), progress=progress)

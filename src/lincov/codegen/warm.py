@@ -314,16 +314,19 @@ def _compile(problem, lang: str) -> Path:
     if lang == "ada":
         from lincov.codegen.ada_program import compile_cached_ada
 
-        return compile_cached_ada(generate_cached(problem, "ada"))
+        from lincov.codegen.ada_program import RUN_GNATFLAGS
+
+        return compile_cached_ada(generate_cached(problem, "ada"), RUN_GNATFLAGS)
     return compile_cached(generate_cached(problem, "c"))
 
 
 def flags_of(lang: str) -> tuple[str, ...]:
-    if lang == "ada":
-        from lincov.codegen.ada_program import GNATFLAGS
-
-        return tuple(GNATFLAGS)
     from lincov.codegen.program import RUN_CFLAGS, native_tag
+
+    if lang == "ada":
+        from lincov.codegen.ada_program import RUN_GNATFLAGS
+
+        return (*RUN_GNATFLAGS, native_tag())
 
     return (*RUN_CFLAGS, native_tag())
 

@@ -695,7 +695,17 @@ package body Lincov_Runtime is
       Acc : Real_Array (0 .. W - 1);
       J : Positive;
       X : Long_Float;
+      --  the language's checks are off in the loops (they kept GNAT from vectorizing them, 8x
+      --  slower); the shapes they rely on are checked once here
+      pragma Suppress (All_Checks);
    begin
+      if A'First (1) /= 1 or else A'First (2) /= 1 or else A'Length (1) /= N
+        or else G'First (1) /= 1 or else G'First (2) /= 1 or else G'Length (2) /= N
+        or else M'First (1) /= 1 or else M'First (2) /= 1 or else M'Length (2) /= N
+        or else Stop - 1 > G'Length (1) or else Stop - 1 > M'Length (1)
+      then
+         raise Constraint_Error with "Rank_K_Upper: the matrices' shapes do not match";
+      end if;
       for I in 1 .. N loop
          J := ((I - 1) / W) * W + 1;
          while J + W - 1 <= Full loop
