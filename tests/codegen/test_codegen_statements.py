@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from lincov.codegen import statements as st
-from lincov.codegen.routines import block_arrays, block_diagonal, blocked_update, rk4_propagate, stm_propagate
+from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.engine.updates import ScalarUpdate
 from lincov.model.blocking import SHRINK_LIMIT
 from lincov.codegen.sparsity import component_tables
@@ -160,12 +160,12 @@ def test_block_diagonal_routines_against_numpy():
     assert Machine(_env()).call(bd_norm, A=A) == pytest.approx(np.abs(A).sum(axis=1).max(), rel=1e-14)
 
 
-def _blocked_env(n: int, nblock: int, masked: bool, consider=()) -> dict:
+def _blocked_env(n: int, nblock: int, beta: float, consider=()) -> dict:
     """The globals of the blocked update (routines.block_arrays), with the rank-k product
     ``A[i][j] += sum_{l<p} G[l][i] M[l][j]`` (j >= i) that the runtimes provide, here in NumPy."""
     sizes = {"NBLOCK": nblock, "N": n}
     env = {"N": n, "NBLOCK": nblock, "blk_p": 0, "lower_stale": False, "consider_index": list(consider)}
-    for name, shape in block_arrays(masked).items():
+    for name, shape in block_arrays(block_kind(beta, consider)).items():
         env[name] = np.full(tuple(sizes[d] for d in shape), np.nan)  # nothing may be read before it is written
 
     def rank_k_upper(A, p, G, M):
@@ -213,7 +213,7 @@ def test_blocked_update_of_one_measurement_against_the_closed_forms(form):
     else:
         ref = E0 + (((k / ((1 + beta) * s2 + alpha2)) - 1) ** 2 - 1) / k * np.outer(E0 @ b, E0 @ b)
     E = E0.copy()
-    env = {**_blocked_env(n, 4, bool(consider), consider), "E": E}
+    env = {**_blocked_env(n, 4, beta, consider), "E": E}
     update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
     sigma, = _run_blocked(env, update, flush, [(idx, bvals, alpha2)])
     assert sigma == pytest.approx(math.sqrt(s2), rel=1e-13)
@@ -248,7 +248,7 @@ def test_blocked_update_against_the_sequential_updates(form, beta, masked):
     seq = ScalarUpdate(n, form, beta, np.isin(np.arange(n), consider))
     s2_ref = [seq(ref, np.asarray(idx), bv, a2) for idx, bv, a2 in updates]
     E = E0.copy()
-    env = {**_blocked_env(n, 4, masked, consider), "E": E}
+    env = {**_blocked_env(n, 4, beta, consider), "E": E}
     update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
     flushes = []
     def counting_flush():
@@ -359,3 +359,52 @@ def test_stm_step_against_van_loan(dt):
     ref = Phi @ E0 @ Phi.T + Qd
     np.testing.assert_allclose(env["E"], ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
     np.testing.assert_allclose(env["Phi"], Phi, rtol=1e-10, atol=1e-13)
+
+
+def _joseph_extended(E, updates):
+    """The sequential Joseph form (thesis 2.3.2) in extended precision (np.longdouble), dense: the
+    reference where rounding is amplified (precise measurements meeting a large prior)."""
+    E = np.asarray(E, dtype=np.longdouble)
+    n = E.shape[0]
+    s2s = []
+    for idx, b, a in updates:
+        bb = np.zeros(n, dtype=np.longdouble)
+        bb[idx] = b
+        U = E @ bb
+        s2 = bb @ U
+        w = U / (s2 + a)
+        A = np.eye(n, dtype=np.longdouble) - np.outer(w, bb)
+        E = A @ E @ A.T + a * np.outer(w, w)
+        E = (E + E.T) / 2
+        s2s.append(s2)
+    return E.astype(float), np.asarray(s2s, dtype=float)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_blocked_update_with_precise_measurements_against_extended_precision(seed):
+    """The programs' block without underweighting (block_kind "kalman": Cholesky of
+    S + diag(alpha2), the change as -H'H) where rounding is amplified: a prior 1e4 times the
+    unit-scaled sensitivities meets variances of 1e-6 .. 1e-3, 120 updates at one time in blocks
+    of 16.  Reference: the sequential Joseph form in extended precision, written above.  Measured:
+    1.9e-10 .. 8.6e-10 on these seeds (the recursion of the "span" arrangement was 2e-9 .. 1.1e-8),
+    so 2e-9 bounds every entry relative to sqrt(E_ii E_jj), and every s2."""
+    rng = np.random.default_rng(seed)
+    n, m = 30, 120
+    A = rng.standard_normal((n, n)) * np.exp(rng.uniform(-3, 3, n))[:, None]
+    E0 = 1e4 * (A @ A.T) + np.diag(np.exp(rng.uniform(-2, 2, n)))
+    E0 = 0.5 * (E0 + E0.T)
+    updates = []
+    for _ in range(m):
+        nb = int(rng.integers(1, 6))
+        idx = np.sort(rng.choice(n, nb, replace=False))
+        b = rng.standard_normal(nb) / np.sqrt(np.diagonal(E0)[idx])
+        updates.append((idx.tolist(), b, float(10 ** rng.uniform(-6, -3))))
+    ref, ref_s2 = _joseph_extended(E0, updates)
+    E = E0.copy()
+    env = {**_blocked_env(n, 16, 0.0), "E": E}
+    update, flush = blocked_update("reduced", 0.0, (), SHRINK_LIMIT)
+    s2 = np.square(_run_blocked(env, update, flush, updates))
+    upper = np.triu_indices(n)
+    scale = np.sqrt(np.outer(np.diagonal(ref), np.diagonal(ref)))[upper]
+    assert np.max(np.abs(E[upper] - ref[upper]) / scale) < 2e-9
+    assert np.max(np.abs(s2 - ref_s2) / np.abs(ref_s2)) < 2e-9

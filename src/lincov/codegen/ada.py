@@ -31,7 +31,7 @@ from lincov.astro.rotation import pole as body_pole
 from lincov.codegen.ada_runtime import FILES as RUNTIME_FILES, SPEC as RUNTIME_SPEC
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
-from lincov.codegen.routines import block_arrays, block_diagonal, blocked_update, rk4_propagate, stm_propagate
+from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
 from lincov.codegen.statements import AdaPrinter
@@ -889,7 +889,7 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I1}--  deferred and applied in blocks (SEMANTICS.md \"Blocked updates\")")
         add(f"{I1}N_Block : constant := {program_block_size(n)};  --  updates a block (lincov.model.blocking)")
         dims = {"NBLOCK": "N_Block", "N": "N"}
-        for name, shape in block_arrays(bool(consider)).items():
+        for name, shape in block_arrays(block_kind(beta, consider)).items():
             what = _STATEMENTS.name(name)
             if len(shape) == 2:
                 add(f"{I1}{what} : Matrix (1 .. {dims[shape[0]]}, 1 .. {dims[shape[1]]}) := (others => (others => 0.0));")

@@ -20,7 +20,7 @@ from sympy.printing.c import C99CodePrinter
 from lincov.astro.rotation import pole as body_pole
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
-from lincov.codegen.routines import block_arrays, block_diagonal, blocked_update, rk4_propagate, stm_propagate
+from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
@@ -521,7 +521,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
         consider = tuple(cons_idx) if m.update in ("joseph", "shepperd") else ()
         add("/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md \"Blocked updates\") ---- */")
         add(f"#define NBLOCK {program_block_size(n)} /* updates a block (lincov.model.blocking) */")
-        for name, shape in block_arrays(bool(consider)).items():
+        for name, shape in block_arrays(block_kind(beta, consider)).items():
             add(f"static double {name}" + "".join(f"[{d}]" for d in shape) + ";")
         add("static int blk_p; /* deferred updates */")
         add("static int lower_stale; /* updates write the upper triangle of E only */")

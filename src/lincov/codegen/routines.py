@@ -252,20 +252,28 @@ def stm_propagate() -> Function:
         body)
 
 
-#: the arrays of the blocked update (:func:`blocked_update`): name -> shape, in units of the
-#: block size ``NBLOCK`` and the states ``N``; the printers declare them as globals
-def block_arrays(consider: bool) -> dict[str, tuple[str, ...]]:
-    """The global work arrays of :func:`blocked_update` (``blk_p``, the number of deferred
+def block_kind(beta: float, consider) -> str:
+    """Which arrangement :func:`blocked_update` prints: ``consider`` (masked gains, rank 2k),
+    ``kalman`` (no consider states, no underweighting: every form's gain is Kalman's) or
+    ``span`` (no consider states, underweighting)."""
+    if consider:
+        return "consider"
+    return "kalman" if beta == 0.0 else "span"
+
+
+def block_arrays(kind: str) -> dict[str, tuple[str, ...]]:
+    """The global work arrays of :func:`blocked_update` of ``kind`` (:func:`block_kind`): name ->
+    shape, in the block size ``NBLOCK`` and the states ``N`` (``blk_p``, the number of deferred
     updates, is an index the printers declare too)."""
-    rows = ("blk_w", "blk_x") if consider else ("blk_m",)
-    out = {"blk_g": ("NBLOCK", "N"), **{r: ("NBLOCK", "N") for r in rows},
-           "blk_s": ("NBLOCK", "NBLOCK"), "blk_l": ("NBLOCK", "NBLOCK"), "blk_sh": ("NBLOCK", "NBLOCK"),
-           "blk_a": ("NBLOCK",)}
-    if not consider:
-        out.update({"blk_r": ("NBLOCK", "NBLOCK"), "blk_cv": ("NBLOCK", "NBLOCK"), "blk_t": ("NBLOCK", "NBLOCK"),
-                    "blk_c": ("NBLOCK",), "blk_kh": ("NBLOCK",)})
+    sq = ("NBLOCK", "NBLOCK")
+    out = {"blk_g": ("NBLOCK", "N"), "blk_s": sq, "blk_l": sq, "blk_sh": sq, "blk_a": ("NBLOCK",)}
+    if kind == "consider":
+        out.update({"blk_w": ("NBLOCK", "N"), "blk_x": ("NBLOCK", "N"), "blk_u": ("N",)})
+    elif kind == "kalman":
+        out.update({"blk_m": ("NBLOCK", "N"), "blk_cf": sq, "blk_ci": sq, "blk_t": sq})
     else:
-        out["blk_u"] = ("N",)
+        out.update({"blk_m": ("NBLOCK", "N"), "blk_r": sq, "blk_cv": sq, "blk_t": sq,
+                    "blk_c": ("NBLOCK",), "blk_kh": ("NBLOCK",)})
     return out
 
 
@@ -300,7 +308,8 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     c = IxVar("c")
     s2, kd, kh, x, y = Var("s2"), Var("kd"), Var("kh"), Var("x"), Var("y")
     again = BoolVar("again")
-    masked = bool(consider)
+    kind = block_kind(beta, consider)
+    masked = kind == "consider"
 
     def e(a, *idx):
         return Ref(a, tuple(ix(v) for v in idx))
@@ -331,7 +340,31 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
         For(l, ix(0), ix(P) + 1, (*b_dot(("blk_g", l)), Assign(e("blk_s", l, P), x), Assign(e("blk_s", P, l), x))),
         Assign(s2, Lit(0.0)),
     ]
-    if not masked:
+    if kind == "kalman":
+        row += [
+            Comment("row p of M = S + diag(alpha2) = C C' (Cholesky, C lower) and of C^-1; the pivot is"),
+            Comment("k_p = s2_p + alpha2_p, and s2_p = C[p][p] (C^-1[p] . S[:, p]) (Gaussian elimination)"),
+            For(l, ix(0), ix(P), (
+                Assign(x, e("blk_s", P, l)),
+                For(m, ix(0), ix(l), (Assign(x, Bin("-", x, mul(e("blk_cf", P, m), e("blk_cf", l, m)))),)),
+                Assign(e("blk_cf", P, l), Bin("/", x, e("blk_cf", l, l))),
+            )),
+            Assign(kd, add(e("blk_s", P, P), Var("alpha2"))),
+            For(m, ix(0), ix(P), (Assign(kd, Bin("-", kd, mul(e("blk_cf", P, m), e("blk_cf", P, m)))),)),
+            If(Cmp(">", kd, Lit(0.0)), (
+                Assign(y, Fn("sqrt", (kd,))),
+                Assign(e("blk_cf", P, P), y),
+                Assign(e("blk_ci", P, P), Bin("/", Lit(1.0), y)),
+                For(l, ix(0), ix(P), (
+                    Assign(x, Lit(0.0)),
+                    For(m, ix(l), ix(P), (Assign(x, add(x, mul(e("blk_cf", P, m), e("blk_ci", m, l)))),)),
+                    Assign(e("blk_ci", P, l), Bin("/", Bin("-", Lit(0.0), x), y)),
+                )),
+                For(l, ix(0), ix(P) + 1, (Assign(s2, add(s2, mul(e("blk_ci", P, l), e("blk_s", l, P)))),)),
+                Assign(s2, mul(s2, y)),
+            ), (Assign(s2, Bin("-", kd, Var("alpha2"))),)),
+        ]
+    elif not masked:
         row += [
             Comment("U = sum_l R[p][l] g_l: R[p] = e_p + sum_{i<p} c_i (R[i] . S[:, p]) R[i]"),
             For(l, ix(0), ix(P), (Assign(e("blk_r", P, l), Lit(0.0)),)),
@@ -365,10 +398,11 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
         While(again, tuple(row)),
         Assign(kd, add(s2, Var("alpha2"))),
         If(Logic("not", Cmp(">", kd, Lit(0.0))), (Comment("U = 0: every form leaves E unchanged"), Return(sigma))),
-        Assign(kh, add(mul(add(Lit(1.0), Lit(beta)), s2), Var("alpha2"))),
         Assign(e("blk_a", P), Var("alpha2")),
     ]
-    if not masked:
+    if kind != "kalman":
+        body.append(Assign(kh, add(mul(add(Lit(1.0), Lit(beta)), s2), Var("alpha2"))))
+    if kind == "span":
         body.append(Comment({
             "optimal": "optimal: c = -1/k (E - w U')",
             "reduced": "reduced: c = [(k / kh - 1)^2 - 1] / k (thesis 2.5.2)",
@@ -385,7 +419,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
             d = Bin("-", Bin("/", Lit(1.0), kh), Bin("/", Lit(1.0), kd))
             coef = add(Bin("/", Lit(-1.0), kd), mul(mul(kd, d), d))
         body += [Assign(e("blk_c", P), coef), Assign(e("blk_kh", P), kh)]
-    else:
+    elif masked:
         body += [
             Comment("w_hat = U / kh, zero on the consider states; x = (k/2) w_hat - U"),
             For(i, ix(0), N, (Assign(e("blk_w", P, i), Bin("/", e("blk_u", i), kh)),)),
@@ -398,9 +432,10 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
         If(IxEq(ix(P), ix(Count("NBLOCK"))), (Call("update_flush"),)),
         Return(sigma),
     ]
-    locals_ = [Local("s2", "real"), Local("kd", "real"), Local("kh", "real"), Local("x", "real"),
-               Local("c", "index"), Local("again", "bool")]
-    if masked:
+    locals_ = [Local("s2", "real"), Local("kd", "real"), Local("x", "real"), Local("c", "index"), Local("again", "bool")]
+    if kind != "kalman":
+        locals_.append(Local("kh", "real"))
+    if kind != "span":
         locals_.append(Local("y", "real"))
     update = Function(
         "update", (Param("idx", "indices"), Param("b", "reals"), Param("nb", "count"), Param("alpha2", "real")),
@@ -409,7 +444,60 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
          "E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)"))
 
     # ---- the block
-    if not masked:
+    ok = BoolVar("ok")
+    if kind == "kalman":
+        flush = [
+            Comment("Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic)"),
+            For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e("blk_sh", q, r), e("blk_s", q, r)),)),
+                                  Assign(e("blk_sh", q, q), add(e("blk_sh", q, q), e("blk_a", q))))),
+            For(q, ix(0), ix(P), (
+                For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), Lit(0.0)),)),
+                For(r, ix(0), ix(q) + 1, (
+                    Assign(x, e("blk_ci", q, r)),
+                    For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), add(e("blk_t", q, m), mul(x, e("blk_sh", r, m)))),)),
+                )),
+            )),
+            For(q, ix(0), ix(P), (For(m, ix(0), ix(P), (
+                Assign(x, Lit(0.0)),
+                For(r, ix(0), ix(m) + 1, (Assign(x, add(x, mul(e("blk_t", q, r), e("blk_ci", m, r)))),)),
+                Assign(e("blk_l", q, m), Bin("-", Cond(IxEq(ix(q), ix(m)), Lit(2.0), Lit(0.0)), x)),
+            )),)),
+            Comment("Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G:"),
+            Comment("Joseph's product of the block, first-order insensitive to rounding in C^-1"),
+            Assign(ok, BoolLit(True)),
+            For(j, ix(0), ix(P), (
+                Assign(x, e("blk_l", j, j)),
+                For(m, ix(0), ix(j), (Assign(x, Bin("-", x, mul(e("blk_l", j, m), e("blk_l", j, m)))),)),
+                If(Cmp(">", x, Lit(0.0)), (
+                    Assign(x, Fn("sqrt", (x,))),
+                    Assign(e("blk_l", j, j), x),
+                    For(i, ix(j) + 1, ix(P), (
+                        Assign(y, e("blk_l", i, j)),
+                        For(m, ix(0), ix(j), (Assign(y, Bin("-", y, mul(e("blk_l", i, m), e("blk_l", j, m)))),)),
+                        Assign(e("blk_l", i, j), Bin("/", y, x)),
+                    )),
+                ), (Assign(ok, BoolLit(False)),)),
+            )),
+            Comment("Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G)"),
+            For(q, ix(0), ix(P), (
+                For(m, ix(0), ix(P), (Assign(e("blk_sh", q, m), Lit(0.0)),)),
+                If(ok, (For(r, ix(q), ix(P), (
+                    Assign(x, e("blk_l", r, q)),
+                    For(m, ix(0), ix(r) + 1, (Assign(e("blk_sh", q, m), add(e("blk_sh", q, m), mul(x, e("blk_ci", r, m)))),)),
+                )),), (For(m, ix(0), ix(q) + 1, (Assign(e("blk_sh", q, m), e("blk_ci", q, m)),)),)),
+            )),
+            Comment("M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product)"),
+            For(l, ix(0), ix(P), (
+                For(j, ix(0), N, (Assign(e("blk_m", l, j), Lit(0.0)),)),
+                For(m, ix(0), ix(P), (
+                    Assign(x, e("blk_sh", l, m)),
+                    For(j, ix(0), N, (Assign(e("blk_m", l, j), add(e("blk_m", l, j), mul(x, e("blk_g", m, j)))),)),
+                )),
+            )),
+            For(l, ix(0), ix(P), (For(j, ix(0), N, (Assign(e("blk_g", l, j), Bin("-", Lit(0.0), e("blk_m", l, j))),)),)),
+            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_m"), Name("blk_g"))),
+        ]
+    elif not masked:
         flush = [
             Comment("L[i][j] = (R S)[j][i] / kh_j for i > j (b_i' w_hat_j), R S in T"),
             For(j, ix(0), ix(P), (
@@ -483,7 +571,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
             Call("rank_k_upper", (Name("E"), ix(P), Name("blk_x"), Name("blk_w"))),
         ]
     flush.append(SetIndex(P, ix(0)))
-    flush_locals = [Local("x", "real")]
+    flush_locals = [Local("x", "real")] + ([Local("y", "real"), Local("ok", "bool")] if kind == "kalman" else [])
     update_flush = Function(
         "update_flush", (), None, tuple(flush_locals),
         (If(Logic("not", IxEq(ix(P), ix(0))), tuple(flush)),),

@@ -209,16 +209,14 @@ static void propagate(double t0, double t1)
 /* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md "Blocked updates") ---- */
 #define NBLOCK 8 /* updates a block (lincov.model.blocking) */
 static double blk_g[NBLOCK][N];
-static double blk_m[NBLOCK][N];
 static double blk_s[NBLOCK][NBLOCK];
 static double blk_l[NBLOCK][NBLOCK];
 static double blk_sh[NBLOCK][NBLOCK];
 static double blk_a[NBLOCK];
-static double blk_r[NBLOCK][NBLOCK];
-static double blk_cv[NBLOCK][NBLOCK];
+static double blk_m[NBLOCK][N];
+static double blk_cf[NBLOCK][NBLOCK];
+static double blk_ci[NBLOCK][NBLOCK];
 static double blk_t[NBLOCK][NBLOCK];
-static double blk_c[NBLOCK];
-static double blk_kh[NBLOCK];
 static int blk_p; /* deferred updates */
 static int lower_stale; /* updates write the upper triangle of E only */
 static void update_flush(void);
@@ -260,13 +258,13 @@ static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N])
  * E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
 static double update(const int *idx, const double *b, int nb, double alpha2)
 {
-    int i, l, q;
+    int i, l, m, q;
     double s2;
     double kd;
-    double kh;
     double x;
     int c;
     int again;
+    double y;
     again = 1;
     while (again) {
         again = 0;
@@ -289,21 +287,33 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
             blk_s[blk_p][l] = x;
         }
         s2 = 0.0;
-        /* U = sum_l R[p][l] g_l: R[p] = e_p + sum_{i<p} c_i (R[i] . S[:, p]) R[i] */
-        for (l = 0; l < blk_p; ++l)
-            blk_r[blk_p][l] = 0.0;
-        blk_r[blk_p][blk_p] = 1.0;
-        for (i = 0; i < blk_p; ++i) {
-            x = 0.0;
-            for (l = 0; l < i + 1; ++l)
-                x += blk_r[i][l] * blk_s[blk_p][l];
-            x = x * blk_c[i];
-            for (l = 0; l < i + 1; ++l)
-                blk_r[blk_p][l] += x * blk_r[i][l];
+        /* row p of M = S + diag(alpha2) = C C' (Cholesky, C lower) and of C^-1; the pivot is */
+        /* k_p = s2_p + alpha2_p, and s2_p = C[p][p] (C^-1[p] . S[:, p]) (Gaussian elimination) */
+        for (l = 0; l < blk_p; ++l) {
+            x = blk_s[blk_p][l];
+            for (m = 0; m < l; ++m)
+                x -= blk_cf[blk_p][m] * blk_cf[l][m];
+            blk_cf[blk_p][l] = x / blk_cf[l][l];
         }
-        /* s2 = b' U = R[p] . S[:, p] */
-        for (l = 0; l < blk_p + 1; ++l)
-            s2 += blk_r[blk_p][l] * blk_s[blk_p][l];
+        kd = blk_s[blk_p][blk_p] + alpha2;
+        for (m = 0; m < blk_p; ++m)
+            kd -= blk_cf[blk_p][m] * blk_cf[blk_p][m];
+        if (kd > 0.0) {
+            y = sqrt(kd);
+            blk_cf[blk_p][blk_p] = y;
+            blk_ci[blk_p][blk_p] = 1.0 / y;
+            for (l = 0; l < blk_p; ++l) {
+                x = 0.0;
+                for (m = l; m < blk_p; ++m)
+                    x += blk_cf[blk_p][m] * blk_ci[m][l];
+                blk_ci[blk_p][l] = (0.0 - x) / y;
+            }
+            for (l = 0; l < blk_p + 1; ++l)
+                s2 += blk_ci[blk_p][l] * blk_s[l][blk_p];
+            s2 = s2 * y;
+        } else {
+            s2 = kd - alpha2;
+        }
         if (!(blk_p == 0) && blk_s[blk_p][blk_p] > 100.0 * s2) {
             /* E shrank too far in b's direction within the block: apply the block first */
             update_flush();
@@ -315,11 +325,7 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
         /* U = 0: every form leaves E unchanged */
         return (s2 > 0.0 ? sqrt(s2) : 0.0);
     }
-    kh = (1.0 + 0.0) * s2 + alpha2;
     blk_a[blk_p] = alpha2;
-    /* Joseph: c = (k / kh - 2) / kh (-w_hat U' - U w_hat' + k w_hat w_hat') */
-    blk_c[blk_p] = (kd / kh - 2.0) / kh;
-    blk_kh[blk_p] = kh;
     blk_p = blk_p + 1;
     lower_stale = 1;
     if (blk_p == NBLOCK) {
@@ -332,62 +338,68 @@ static void update_flush(void)
 {
     int i, j, l, m, q, r;
     double x;
+    double y;
+    int ok;
     if (!(blk_p == 0)) {
-        /* L[i][j] = (R S)[j][i] / kh_j for i > j (b_i' w_hat_j), R S in T */
-        for (j = 0; j < blk_p; ++j) {
-            for (i = 0; i < blk_p; ++i)
-                blk_t[j][i] = 0.0;
-            for (l = 0; l < j + 1; ++l) {
-                x = blk_r[j][l];
-                for (i = 0; i < blk_p; ++i)
-                    blk_t[j][i] += x * blk_s[l][i];
-            }
-            for (i = j + 1; i < blk_p; ++i)
-                blk_l[i][j] = blk_t[j][i] / blk_kh[j];
-        }
-        /* Cv = (I + L)^-T (R / kh) by back substitution */
-        for (j = blk_p - 1; j >= 0; --j) {
-            for (m = 0; m < blk_p; ++m)
-                blk_cv[j][m] = 0.0;
-            for (m = 0; m < j + 1; ++m)
-                blk_cv[j][m] = blk_r[j][m] / blk_kh[j];
-            for (i = j + 1; i < blk_p; ++i) {
-                x = blk_l[i][j];
-                for (m = 0; m < blk_p; ++m)
-                    blk_cv[j][m] -= x * blk_cv[i][m];
-            }
-        }
-        /* Sh = (S + diag(alpha2)) / 2; T = Sh Cv; Nm = Cv' T - Cv'; Sh <- Nm + Nm' */
+        /* Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic) */
         for (q = 0; q < blk_p; ++q) {
             for (r = 0; r < blk_p; ++r)
-                blk_sh[q][r] = 0.5 * blk_s[q][r];
-            blk_sh[q][q] += 0.5 * blk_a[q];
+                blk_sh[q][r] = blk_s[q][r];
+            blk_sh[q][q] += blk_a[q];
         }
         for (q = 0; q < blk_p; ++q) {
             for (m = 0; m < blk_p; ++m)
                 blk_t[q][m] = 0.0;
-            for (r = 0; r < blk_p; ++r) {
-                x = blk_sh[q][r];
+            for (r = 0; r < q + 1; ++r) {
+                x = blk_ci[q][r];
                 for (m = 0; m < blk_p; ++m)
-                    blk_t[q][m] += x * blk_cv[r][m];
+                    blk_t[q][m] += x * blk_sh[r][m];
             }
         }
         for (q = 0; q < blk_p; ++q) {
-            for (m = 0; m < blk_p; ++m)
-                blk_l[q][m] = 0.0;
-            for (r = 0; r < blk_p; ++r) {
-                x = blk_cv[r][q];
-                for (m = 0; m < blk_p; ++m)
-                    blk_l[q][m] += x * blk_t[r][m];
+            for (m = 0; m < blk_p; ++m) {
+                x = 0.0;
+                for (r = 0; r < m + 1; ++r)
+                    x += blk_t[q][r] * blk_ci[m][r];
+                blk_l[q][m] = (q == m ? 2.0 : 0.0) - x;
             }
-            for (m = 0; m < blk_p; ++m)
-                blk_l[q][m] -= blk_cv[m][q];
         }
+        /* Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G: */
+        /* Joseph's product of the block, first-order insensitive to rounding in C^-1 */
+        ok = 1;
+        for (j = 0; j < blk_p; ++j) {
+            x = blk_l[j][j];
+            for (m = 0; m < j; ++m)
+                x -= blk_l[j][m] * blk_l[j][m];
+            if (x > 0.0) {
+                x = sqrt(x);
+                blk_l[j][j] = x;
+                for (i = j + 1; i < blk_p; ++i) {
+                    y = blk_l[i][j];
+                    for (m = 0; m < j; ++m)
+                        y -= blk_l[i][m] * blk_l[j][m];
+                    blk_l[i][j] = y / x;
+                }
+            } else {
+                ok = 0;
+            }
+        }
+        /* Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G) */
         for (q = 0; q < blk_p; ++q) {
             for (m = 0; m < blk_p; ++m)
-                blk_sh[q][m] = blk_l[q][m] + blk_l[m][q];
+                blk_sh[q][m] = 0.0;
+            if (ok) {
+                for (r = q; r < blk_p; ++r) {
+                    x = blk_l[r][q];
+                    for (m = 0; m < r + 1; ++m)
+                        blk_sh[q][m] += x * blk_ci[r][m];
+                }
+            } else {
+                for (m = 0; m < q + 1; ++m)
+                    blk_sh[q][m] = blk_ci[q][m];
+            }
         }
-        /* M = (Nm + Nm') G */
+        /* M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product) */
         for (l = 0; l < blk_p; ++l) {
             for (j = 0; j < N; ++j)
                 blk_m[l][j] = 0.0;
@@ -397,8 +409,11 @@ static void update_flush(void)
                     blk_m[l][j] += x * blk_g[m][j];
             }
         }
-        /* E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step) */
-        rank_k_upper(E, blk_p, blk_g, blk_m);
+        for (l = 0; l < blk_p; ++l) {
+            for (j = 0; j < N; ++j)
+                blk_g[l][j] = 0.0 - blk_m[l][j];
+        }
+        rank_k_upper(E, blk_p, blk_m, blk_g);
         blk_p = 0;
     }
 }

@@ -172,16 +172,14 @@ package body Mission_Simulation is
    --  deferred and applied in blocks (SEMANTICS.md "Blocked updates")
    N_Block : constant := 8;  --  updates a block (lincov.model.blocking)
    Blk_G : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
-   Blk_M : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
    Blk_S : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_L : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_Sh : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_A : Real_Array (1 .. N_Block) := (others => 0.0);
-   Blk_R : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
-   Blk_Cv : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_M : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
+   Blk_Cf : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_Ci : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_T : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
-   Blk_C : Real_Array (1 .. N_Block) := (others => 0.0);
-   Blk_Kh : Real_Array (1 .. N_Block) := (others => 0.0);
    Blk_P : Positive := 1;  --  deferred updates + 1
    Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only
    procedure Update_Flush;
@@ -190,10 +188,10 @@ package body Mission_Simulation is
    function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is
       S2 : Long_Float;
       Kd : Long_Float;
-      Kh : Long_Float;
       X : Long_Float;
       C : Positive;
       Again : Boolean;
+      Y : Long_Float;
    begin
       Again := True;
       while Again loop
@@ -221,25 +219,37 @@ package body Mission_Simulation is
             Blk_S (Blk_P, L) := X;
          end loop;
          S2 := 0.0;
-         --  U = sum_l R[p][l] g_l: R[p] = e_p + sum_{i<p} c_i (R[i] . S[:, p]) R[i]
+         --  row p of M = S + diag(alpha2) = C C' (Cholesky, C lower) and of C^-1; the pivot is
+         --  k_p = s2_p + alpha2_p, and s2_p = C[p][p] (C^-1[p] . S[:, p]) (Gaussian elimination)
          for L in 1 .. Blk_P - 1 loop
-            Blk_R (Blk_P, L) := 0.0;
-         end loop;
-         Blk_R (Blk_P, Blk_P) := 1.0;
-         for I in 1 .. Blk_P - 1 loop
-            X := 0.0;
-            for L in 1 .. I loop
-               X := X + Blk_R (I, L) * Blk_S (Blk_P, L);
+            X := Blk_S (Blk_P, L);
+            for M in 1 .. L - 1 loop
+               X := X - Blk_Cf (Blk_P, M) * Blk_Cf (L, M);
             end loop;
-            X := X * Blk_C (I);
-            for L in 1 .. I loop
-               Blk_R (Blk_P, L) := Blk_R (Blk_P, L) + X * Blk_R (I, L);
+            Blk_Cf (Blk_P, L) := X / Blk_Cf (L, L);
+         end loop;
+         Kd := Blk_S (Blk_P, Blk_P) + Alpha2;
+         for M in 1 .. Blk_P - 1 loop
+            Kd := Kd - Blk_Cf (Blk_P, M) * Blk_Cf (Blk_P, M);
+         end loop;
+         if Kd > 0.0 then
+            Y := Sqrt (Kd);
+            Blk_Cf (Blk_P, Blk_P) := Y;
+            Blk_Ci (Blk_P, Blk_P) := 1.0 / Y;
+            for L in 1 .. Blk_P - 1 loop
+               X := 0.0;
+               for M in L .. Blk_P - 1 loop
+                  X := X + Blk_Cf (Blk_P, M) * Blk_Ci (M, L);
+               end loop;
+               Blk_Ci (Blk_P, L) := (0.0 - X) / Y;
             end loop;
-         end loop;
-         --  s2 = b' U = R[p] . S[:, p]
-         for L in 1 .. Blk_P loop
-            S2 := S2 + Blk_R (Blk_P, L) * Blk_S (Blk_P, L);
-         end loop;
+            for L in 1 .. Blk_P loop
+               S2 := S2 + Blk_Ci (Blk_P, L) * Blk_S (L, Blk_P);
+            end loop;
+            S2 := S2 * Y;
+         else
+            S2 := Kd - Alpha2;
+         end if;
          if not (Blk_P = 1) and then Blk_S (Blk_P, Blk_P) > 100.0 * S2 then
             --  E shrank too far in b's direction within the block: apply the block first
             Update_Flush;
@@ -251,11 +261,7 @@ package body Mission_Simulation is
          --  U = 0: every form leaves E unchanged
          return (if S2 > 0.0 then Sqrt (S2) else 0.0);
       end if;
-      Kh := (1.0 + 0.0) * S2 + Alpha2;
       Blk_A (Blk_P) := Alpha2;
-      --  Joseph: c = (k / kh - 2) / kh (-w_hat U' - U w_hat' + k w_hat w_hat')
-      Blk_C (Blk_P) := (Kd / Kh - 2.0) / Kh;
-      Blk_Kh (Blk_P) := Kh;
       Blk_P := Blk_P + 1;
       Lower_Stale := True;
       if Blk_P = N_Block + 1 then
@@ -266,76 +272,78 @@ package body Mission_Simulation is
    --  the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates")
    procedure Update_Flush is
       X : Long_Float;
+      Y : Long_Float;
+      Ok : Boolean;
    begin
       if not (Blk_P = 1) then
-         --  L[i][j] = (R S)[j][i] / kh_j for i > j (b_i' w_hat_j), R S in T
-         for J in 1 .. Blk_P - 1 loop
-            for I in 1 .. Blk_P - 1 loop
-               Blk_T (J, I) := 0.0;
-            end loop;
-            for L in 1 .. J loop
-               X := Blk_R (J, L);
-               for I in 1 .. Blk_P - 1 loop
-                  Blk_T (J, I) := Blk_T (J, I) + X * Blk_S (L, I);
-               end loop;
-            end loop;
-            for I in J + 1 .. Blk_P - 1 loop
-               Blk_L (I, J) := Blk_T (J, I) / Blk_Kh (J);
-            end loop;
-         end loop;
-         --  Cv = (I + L)^-T (R / kh) by back substitution
-         for J in reverse 1 .. Blk_P - 1 loop
-            for M in 1 .. Blk_P - 1 loop
-               Blk_Cv (J, M) := 0.0;
-            end loop;
-            for M in 1 .. J loop
-               Blk_Cv (J, M) := Blk_R (J, M) / Blk_Kh (J);
-            end loop;
-            for I in J + 1 .. Blk_P - 1 loop
-               X := Blk_L (I, J);
-               for M in 1 .. Blk_P - 1 loop
-                  Blk_Cv (J, M) := Blk_Cv (J, M) - X * Blk_Cv (I, M);
-               end loop;
-            end loop;
-         end loop;
-         --  Sh = (S + diag(alpha2)) / 2; T = Sh Cv; Nm = Cv' T - Cv'; Sh <- Nm + Nm'
+         --  Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic)
          for Q in 1 .. Blk_P - 1 loop
             for R in 1 .. Blk_P - 1 loop
-               Blk_Sh (Q, R) := 0.5 * Blk_S (Q, R);
+               Blk_Sh (Q, R) := Blk_S (Q, R);
             end loop;
-            Blk_Sh (Q, Q) := Blk_Sh (Q, Q) + 0.5 * Blk_A (Q);
+            Blk_Sh (Q, Q) := Blk_Sh (Q, Q) + Blk_A (Q);
          end loop;
          for Q in 1 .. Blk_P - 1 loop
             for M in 1 .. Blk_P - 1 loop
                Blk_T (Q, M) := 0.0;
             end loop;
-            for R in 1 .. Blk_P - 1 loop
-               X := Blk_Sh (Q, R);
+            for R in 1 .. Q loop
+               X := Blk_Ci (Q, R);
                for M in 1 .. Blk_P - 1 loop
-                  Blk_T (Q, M) := Blk_T (Q, M) + X * Blk_Cv (R, M);
+                  Blk_T (Q, M) := Blk_T (Q, M) + X * Blk_Sh (R, M);
                end loop;
             end loop;
          end loop;
          for Q in 1 .. Blk_P - 1 loop
             for M in 1 .. Blk_P - 1 loop
-               Blk_L (Q, M) := 0.0;
-            end loop;
-            for R in 1 .. Blk_P - 1 loop
-               X := Blk_Cv (R, Q);
-               for M in 1 .. Blk_P - 1 loop
-                  Blk_L (Q, M) := Blk_L (Q, M) + X * Blk_T (R, M);
+               X := 0.0;
+               for R in 1 .. M loop
+                  X := X + Blk_T (Q, R) * Blk_Ci (M, R);
                end loop;
-            end loop;
-            for M in 1 .. Blk_P - 1 loop
-               Blk_L (Q, M) := Blk_L (Q, M) - Blk_Cv (M, Q);
+               Blk_L (Q, M) := (if Q = M then 2.0 else 0.0) - X;
             end loop;
          end loop;
+         --  Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G:
+         --  Joseph's product of the block, first-order insensitive to rounding in C^-1
+         Ok := True;
+         for J in 1 .. Blk_P - 1 loop
+            X := Blk_L (J, J);
+            for M in 1 .. J - 1 loop
+               X := X - Blk_L (J, M) * Blk_L (J, M);
+            end loop;
+            if X > 0.0 then
+               X := Sqrt (X);
+               Blk_L (J, J) := X;
+               for I in J + 1 .. Blk_P - 1 loop
+                  Y := Blk_L (I, J);
+                  for M in 1 .. J - 1 loop
+                     Y := Y - Blk_L (I, M) * Blk_L (J, M);
+                  end loop;
+                  Blk_L (I, J) := Y / X;
+               end loop;
+            else
+               Ok := False;
+            end if;
+         end loop;
+         --  Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G)
          for Q in 1 .. Blk_P - 1 loop
             for M in 1 .. Blk_P - 1 loop
-               Blk_Sh (Q, M) := Blk_L (Q, M) + Blk_L (M, Q);
+               Blk_Sh (Q, M) := 0.0;
             end loop;
+            if Ok then
+               for R in Q .. Blk_P - 1 loop
+                  X := Blk_L (R, Q);
+                  for M in 1 .. R loop
+                     Blk_Sh (Q, M) := Blk_Sh (Q, M) + X * Blk_Ci (R, M);
+                  end loop;
+               end loop;
+            else
+               for M in 1 .. Q loop
+                  Blk_Sh (Q, M) := Blk_Ci (Q, M);
+               end loop;
+            end if;
          end loop;
-         --  M = (Nm + Nm') G
+         --  M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product)
          for L in 1 .. Blk_P - 1 loop
             for J in 1 .. N loop
                Blk_M (L, J) := 0.0;
@@ -347,8 +355,12 @@ package body Mission_Simulation is
                end loop;
             end loop;
          end loop;
-         --  E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step)
-         Rank_K_Upper (E, Blk_P, Blk_G, Blk_M);
+         for L in 1 .. Blk_P - 1 loop
+            for J in 1 .. N loop
+               Blk_G (L, J) := 0.0 - Blk_M (L, J);
+            end loop;
+         end loop;
+         Rank_K_Upper (E, Blk_P, Blk_M, Blk_G);
          Blk_P := 1;
       end if;
    end Update_Flush;
