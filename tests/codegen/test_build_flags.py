@@ -15,17 +15,20 @@ from lincov.codegen.build import run_and_read
 P = load_module(HERE / "codegen_problems.py", "codegen_problems")
 
 
+def _assert_the_same_bits(portable, native) -> None:
+    for name in portable.dataset.data_vars:
+        a, b = portable.dataset[name].values, native.dataset[name].values
+        assert a.dtype == b.dtype and a.shape == b.shape, name
+        assert (a == b).all() if a.dtype == object else np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
+
+
 @needs_cc
 @pytest.mark.parametrize("make", [P.orbiter_beacon, P.consider_underweight, P.gauss_markov])
 def test_the_native_build_gives_the_portable_numbers_bit_for_bit(make, tmp_path, monkeypatch):
     monkeypatch.setattr(program, "cache_dir", lambda: tmp_path)
     files = program.generate(make())
-    portable = run_and_read(program.compile_cached(files, program.CFLAGS))
-    native = run_and_read(program.compile_cached(files, program.RUN_CFLAGS))
-    for name in portable.dataset.data_vars:
-        a, b = portable.dataset[name].values, native.dataset[name].values
-        assert a.dtype == b.dtype and a.shape == b.shape, name
-        assert (a == b).all() if a.dtype == object else np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
+    _assert_the_same_bits(run_and_read(program.compile_cached(files, program.CFLAGS)),
+                          run_and_read(program.compile_cached(files, program.RUN_CFLAGS)))
     assert len(list((tmp_path / "c").iterdir())) == 2
 
 
@@ -35,11 +38,8 @@ def test_the_native_ada_build_gives_the_portable_numbers_bit_for_bit(make, tmp_p
     """The same for the Ada program (its runtime's rank-k product runs without the language's checks)."""
     monkeypatch.setattr(ada_program, "cache_dir", lambda: tmp_path)
     files = ada_program.generate_ada(make())
-    portable = run_and_read(ada_program.compile_cached_ada(files, ada_program.GNATFLAGS))
-    native = run_and_read(ada_program.compile_cached_ada(files, ada_program.RUN_GNATFLAGS))
-    for name in portable.dataset.data_vars:
-        a, b = portable.dataset[name].values, native.dataset[name].values
-        assert (a == b).all() if a.dtype == object else np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
+    _assert_the_same_bits(run_and_read(ada_program.compile_cached_ada(files, ada_program.GNATFLAGS)),
+                          run_and_read(ada_program.compile_cached_ada(files, ada_program.RUN_GNATFLAGS)))
     assert "-march=native" in ada_program.RUN_GNATFLAGS and ada_program.GNATFLAGS == ada_program.RUN_GNATFLAGS[:len(ada_program.GNATFLAGS)]
 
 

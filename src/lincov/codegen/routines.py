@@ -320,6 +320,22 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     def mul(a, b):
         return Bin("*", a, b)
 
+    def coefficients_times(dst: str, coef: str, src: str, then=()) -> For:
+        """dst[l] = sum_m coef[l][m] src[m] for the block's rows l (src, dst: rows of N), then ``then``."""
+        return For(l, ix(0), ix(P), (
+            For(j, ix(0), N, (Assign(e(dst, l, j), Lit(0.0)),)),
+            For(m, ix(0), ix(P), (
+                Assign(x, e(coef, l, m)),
+                For(j, ix(0), N, (Assign(e(dst, l, j), add(e(dst, l, j), mul(x, e(src, m, j)))),)),
+            )),
+            *then,
+        ))
+
+    def half_m(into: str) -> For:
+        """into = (S + diag(alpha2)) / 2 over the block."""
+        return For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e(into, q, r), mul(Lit(0.5), e("blk_s", q, r))),)),
+                                     Assign(e(into, q, q), add(e(into, q, q), mul(Lit(0.5), e("blk_a", q))))))
+
     def b_dot(row) -> tuple:
         """x = sum_q row[idx[q]] b[q]."""
         return (Assign(x, Lit(0.0)),
@@ -487,13 +503,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
                 )),), (For(m, ix(0), ix(q) + 1, (Assign(e("blk_sh", q, m), e("blk_ci", q, m)),)),)),
             )),
             Comment("M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product)"),
-            For(l, ix(0), ix(P), (
-                For(j, ix(0), N, (Assign(e("blk_m", l, j), Lit(0.0)),)),
-                For(m, ix(0), ix(P), (
-                    Assign(x, e("blk_sh", l, m)),
-                    For(j, ix(0), N, (Assign(e("blk_m", l, j), add(e("blk_m", l, j), mul(x, e("blk_g", m, j)))),)),
-                )),
-            )),
+            coefficients_times("blk_m", "blk_sh", "blk_g"),
             For(l, ix(0), ix(P), (For(j, ix(0), N, (Assign(e("blk_g", l, j), Bin("-", Lit(0.0), e("blk_m", l, j))),)),)),
             Call("rank_k_upper", (Name("E"), ix(P), Name("blk_m"), Name("blk_g"))),
         ]
@@ -518,8 +528,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
                 )),
             ), reverse=True),
             Comment("Sh = (S + diag(alpha2)) / 2; T = Sh Cv; Nm = Cv' T - Cv'; Sh <- Nm + Nm'"),
-            For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e("blk_sh", q, r), mul(Lit(0.5), e("blk_s", q, r))),)),
-                                  Assign(e("blk_sh", q, q), add(e("blk_sh", q, q), mul(Lit(0.5), e("blk_a", q)))))),
+            half_m("blk_sh"),
             For(q, ix(0), ix(P), (
                 For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), Lit(0.0)),)),
                 For(r, ix(0), ix(P), (
@@ -538,13 +547,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
             For(q, ix(0), ix(P), (For(m, ix(0), ix(P), (
                 Assign(e("blk_sh", q, m), add(e("blk_l", q, m), e("blk_l", m, q))),)),)),
             Comment("M = (Nm + Nm') G"),
-            For(l, ix(0), ix(P), (
-                For(j, ix(0), N, (Assign(e("blk_m", l, j), Lit(0.0)),)),
-                For(m, ix(0), ix(P), (
-                    Assign(x, e("blk_sh", l, m)),
-                    For(j, ix(0), N, (Assign(e("blk_m", l, j), add(e("blk_m", l, j), mul(x, e("blk_g", m, j)))),)),
-                )),
-            )),
+            coefficients_times("blk_m", "blk_sh", "blk_g"),
             Comment("E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step)"),
             Call("rank_k_upper", (Name("E"), ix(P), Name("blk_g"), Name("blk_m"))),
         ]
@@ -556,16 +559,9 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
                 For(m, ix(0), N, (Assign(e("blk_w", j, m), Bin("-", e("blk_w", j, m), mul(x, e("blk_w", i, m)))),)),
             )),), reverse=True),
             Comment("H = Sh V - G in place of X, Sh = (S + diag(alpha2)) / 2"),
-            For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e("blk_sh", q, r), mul(Lit(0.5), e("blk_s", q, r))),)),
-                                  Assign(e("blk_sh", q, q), add(e("blk_sh", q, q), mul(Lit(0.5), e("blk_a", q)))))),
-            For(l, ix(0), ix(P), (
-                For(j, ix(0), N, (Assign(e("blk_x", l, j), Lit(0.0)),)),
-                For(m, ix(0), ix(P), (
-                    Assign(x, e("blk_sh", l, m)),
-                    For(j, ix(0), N, (Assign(e("blk_x", l, j), add(e("blk_x", l, j), mul(x, e("blk_w", m, j)))),)),
-                )),
-                For(j, ix(0), N, (Assign(e("blk_x", l, j), Bin("-", e("blk_x", l, j), e("blk_g", l, j))),)),
-            )),
+            half_m("blk_sh"),
+            coefficients_times("blk_x", "blk_sh", "blk_w",
+                               (For(j, ix(0), N, (Assign(e("blk_x", l, j), Bin("-", e("blk_x", l, j), e("blk_g", l, j))),)),)),
             Comment("E += V' H + H' V over the upper triangle (a rank-2k product as two rank-k ones)"),
             Call("rank_k_upper", (Name("E"), ix(P), Name("blk_w"), Name("blk_x"))),
             Call("rank_k_upper", (Name("E"), ix(P), Name("blk_x"), Name("blk_w"))),
