@@ -5,19 +5,27 @@ Exit codes: 0 ok, 1 invalid mission (diagnostics on stderr), 2 usage
 """
 from __future__ import annotations
 
+import gc
 import json
 import math
 import sys
+from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
 import click
-from rich.console import Console
-from rich.table import Table
-from rich.text import Text
 
 from lincov.spec.diagnostics import SpecError
 
+# rich (Console, Table, Text) is imported where a table is printed: `lincov --help`
+# never needs it, and `lincov check` imports it with the collector paused (issue 12)
+if TYPE_CHECKING:
+    from rich.console import Console
+    from rich.table import Table
+
 
 def _stdout() -> Console:
+    from rich.console import Console
+
     # markup off: mission text ("Mission [x]") is shown as written, never read as rich markup
     return Console(file=sys.stdout, highlight=False, soft_wrap=True, markup=False)
 
@@ -209,6 +217,9 @@ def _body_tree(mission) -> list[str]:
 
 
 def _print_summary(console: Console, mission) -> None:
+    from rich.table import Table
+    from rich.text import Text
+
     console.print(Text(mission.name, style="bold") + Text(f"  ({mission.source})"))
     if mission.description:
         console.print(mission.description)
@@ -274,6 +285,8 @@ def _formulate(mission):
 def _print_layout(mission) -> None:
     """The state vector layout (index, path, units, consider) and the measurement
     list of the formulated problem (ARCHITECTURE.md, `lincov check`)."""
+    from rich.table import Table
+
     problem = _formulate(mission)
     console = _stdout()
     layout = Table(title=f"State vector (n = {problem.n})")
@@ -298,6 +311,8 @@ def _print_layout(mission) -> None:
 
 def _sigma_table(result, problem) -> Table:
     """Final 1-sigma position and velocity per platform (inertial axes and RSS)."""
+    from rich.table import Table
+
     table = Table(title=f"1-sigma at t = {result.time[-1]:g} s")
     for col in ("platform", "position x, y, z (m)", "RSS (m)", "velocity x, y, z (m/s)", "RSS (m/s)"):
         table.add_column(col)
@@ -316,19 +331,46 @@ def _sigma_table(result, problem) -> Table:
     return table
 
 
+#: set by a command whose objects all live until the process exits (`lincov check`):
+#: :func:`main` then freezes them (``gc.freeze``) before the interpreter's exit-time
+#: collections, which would otherwise walk every one of them once more
+_LIVE_UNTIL_EXIT = {"set": False}
+
+
+@contextmanager
+def _collector_paused():
+    """The cyclic garbage collector off while a short command runs, on again after.
+
+    `lincov check` creates hundreds of thousands of objects that live until it
+    ends (the modules of numpy, SymPy and pint, the mission, the SymPy
+    formulation) and almost no garbage: every collection walks them for
+    nothing (issue 12).  Reference counting still frees everything that is
+    not a cycle; the collector's state is restored even when the command
+    exits with an error."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        _LIVE_UNTIL_EXIT["set"] = True
+        if was_enabled:
+            gc.enable()
+
+
 @lincov.command()
 @click.argument("mission", type=click.Path(dir_okay=False))
 def check(mission: str) -> None:
     """Validate MISSION and print its summary (exit 1 with diagnostics if invalid)."""
-    m = _load(mission)
-    from lincov.analysis.checks import check_outputs
+    with _collector_paused():
+        m = _load(mission)
+        from lincov.analysis.checks import check_outputs
 
-    problems = check_outputs(m)
-    if problems:
-        _report(SpecError(problems))
-        sys.exit(1)
-    _print_summary(_stdout(), m)
-    _print_layout(m)
+        problems = check_outputs(m)
+        if problems:
+            _report(SpecError(problems))
+            sys.exit(1)
+        _print_summary(_stdout(), m)
+        _print_layout(m)
 
 
 @lincov.command()
@@ -500,7 +542,11 @@ def codegen(mission: str, lang: str, out_dir: str) -> None:
 
 def main() -> None:
     """Console-script entry point."""
-    lincov(prog_name="lincov")
+    try:
+        lincov(prog_name="lincov")
+    finally:
+        if _LIVE_UNTIL_EXIT["set"]:
+            gc.freeze()  # the process ends here; only the exit-time collections are spared
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -6,7 +6,6 @@ is built from the tree.  Shapes are checked at every node (scalar, 3-vector,
 """
 from __future__ import annotations
 
-import difflib
 import math
 from typing import Callable
 
@@ -42,6 +41,8 @@ class _SpecialFormFailure(Exception):
 
 # --------------------------------------------------------------- helpers
 def _did_you_mean(word: str, candidates: list[str]) -> str | None:
+    import difflib  # only for a diagnostic
+
     close = difflib.get_close_matches(word, candidates, n=1, cutoff=0.6)
     return f"did you mean '{close[0]}'?" if close else None
 

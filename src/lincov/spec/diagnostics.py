@@ -6,7 +6,6 @@ Validation collects them all (a :class:`Report`) and raises one
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from typing import Iterable
 
@@ -57,6 +56,8 @@ def shown(text: str) -> str:
 
 def did_you_mean(word: str, choices: Iterable[str], what: str = "") -> str:
     """A "did you mean" hint from ``difflib``, or the list of choices."""
+    import difflib  # only when there is a diagnostic to write (`lincov check` of a valid mission never needs it)
+
     choices = sorted({str(c) for c in choices})
     close = difflib.get_close_matches(str(word), choices, n=1, cutoff=0.6)
     if close:

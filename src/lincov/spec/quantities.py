@@ -12,23 +12,32 @@ from functools import lru_cache
 from typing import Any
 
 
+#: what pint's compatibility module imports only to offer features lincov never uses:
+#: Dask arrays (``dask.base``, installed here for ``lincov sweep --dask``, costs more
+#: than numpy's whole import) and SciPy (only for ``Quantity.to_preferred``'s integer
+#: program; lincov converts to SI base units)
+_PINT_OPTIONAL = ("dask", "scipy")
+
+
 def _import_pint():
-    """``import pint``, without letting it import Dask.  pint's compatibility
-    module imports ``dask.base`` whenever Dask is installed (it is, for
-    ``lincov sweep --dask``), which costs more than numpy's whole import; lincov
-    never hands pint a Dask array.  ``find_spec`` answers None for a module
-    whose ``sys.modules`` entry is None, so pint takes Dask as absent; the
-    entry is removed right after, and Dask imports normally later."""
+    """``import pint``, without letting it import Dask or SciPy (``_PINT_OPTIONAL``).
+    ``find_spec`` answers None and ``import`` fails for a module whose
+    ``sys.modules`` entry is None, so pint takes them as absent; the entries
+    are removed right after, and both import normally later.  One that is
+    already imported is left as it is (pint then sees it)."""
     import sys
 
-    if "pint" in sys.modules or "dask" in sys.modules:
+    if "pint" in sys.modules:
         import pint
         return pint
-    sys.modules["dask"] = None  # type: ignore[assignment]
+    kept_out = [name for name in _PINT_OPTIONAL if name not in sys.modules]
+    for name in kept_out:
+        sys.modules[name] = None  # type: ignore[assignment]
     try:
         import pint
     finally:
-        del sys.modules["dask"]
+        for name in kept_out:
+            del sys.modules[name]
     return pint
 
 
