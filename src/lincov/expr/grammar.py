@@ -8,6 +8,10 @@ calls.  Comparisons do not chain (``a < b < c`` is a syntax error).
 """
 from __future__ import annotations
 
+import hashlib
+import json
+from pathlib import Path
+
 import lark
 
 from .errors import ExprError
@@ -64,7 +68,77 @@ NAME: /[a-zA-Z_][a-zA-Z0-9_]*(\.[a-zA-Z_][a-zA-Z0-9_]*)*/
 %ignore /[ \t\f\r\n]+/
 """
 
-_PARSER = lark.Lark(GRAMMAR, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+_OPTIONS = {"parser": "lalr", "propagate_positions": True, "maybe_placeholders": True}
+
+#: lark's LALR(1) tables of GRAMMAR, made by scripts/make_parser_tables.py: reading them
+#: is ten times quicker than lark's analysis of the grammar at every start (issue 12)
+TABLES = Path(__file__).with_name("parser_tables.json")
+TABLES_FORMAT = 1
+
+
+def grammar_key() -> str:
+    """sha256 of the grammar and the parser options: the tables are used only for these."""
+    return hashlib.sha256((GRAMMAR + json.dumps(_OPTIONS, sort_keys=True)).encode("utf-8")).hexdigest()
+
+
+def build_parser() -> lark.Lark:
+    """The parser made by lark's analysis of GRAMMAR."""
+    return lark.Lark(GRAMMAR, **_OPTIONS)
+
+
+def _encode(value):
+    """lark's serialized parser as JSON: tuples and dicts with non-text keys tagged."""
+    if isinstance(value, tuple):
+        return {"__tuple__": [_encode(v) for v in value]}
+    if isinstance(value, list):
+        return [_encode(v) for v in value]
+    if isinstance(value, dict):
+        if all(isinstance(k, str) for k in value) and not {"__tuple__", "__items__"} & set(value):
+            return {k: _encode(v) for k, v in value.items()}
+        return {"__items__": [[_encode(k), _encode(v)] for k, v in value.items()]}
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    raise TypeError(f"cannot write {type(value).__name__} into the parser tables")
+
+
+def _decode_object(obj: dict):
+    if len(obj) == 1 and "__tuple__" in obj:
+        return tuple(obj["__tuple__"])
+    if len(obj) == 1 and "__items__" in obj:
+        return {k: v for k, v in obj["__items__"]}
+    return obj
+
+
+def tables_text(parser: lark.Lark | None = None) -> str:
+    """The JSON text of TABLES for ``parser`` (a freshly built one by default)."""
+    from lark.grammar import Rule
+    from lark.lexer import TerminalDef
+
+    data, memo = (parser or build_parser()).memo_serialize([TerminalDef, Rule])
+    saved = {"data": data, "memo": memo}
+    if json.loads(json.dumps(_encode(saved)), object_hook=_decode_object) != saved:
+        raise ValueError("lark's serialized parser does not survive JSON")  # pragma: no cover
+    return json.dumps({"format": TABLES_FORMAT, "lark": lark.__version__, "grammar": grammar_key(),
+                       "parser": _encode(saved)}, separators=(",", ":"), sort_keys=True) + "\n"
+
+
+def _load_parser() -> tuple[lark.Lark, str]:
+    """The parser from TABLES when they were made from this grammar by this lark
+    version, else built from the grammar; and which of the two (``tables`` or ``grammar``)."""
+    try:
+        saved = json.loads(TABLES.read_text(encoding="utf-8"), object_hook=_decode_object)
+    except (OSError, ValueError):
+        return build_parser(), "grammar"
+    if (not isinstance(saved, dict) or saved.get("format") != TABLES_FORMAT
+            or saved.get("lark") != lark.__version__ or saved.get("grammar") != grammar_key()):
+        return build_parser(), "grammar"
+    try:
+        return lark.Lark.load(saved["parser"]), "tables"
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, lark.exceptions.LarkError):
+        return build_parser(), "grammar"
+
+
+_PARSER, PARSER_SOURCE = _load_parser()
 
 # what each terminal is called in a message, in the order they are listed
 _TERMINAL_WORDS: dict[str, str] = {
