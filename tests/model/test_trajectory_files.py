@@ -158,3 +158,51 @@ def test_velocity_from_the_file_is_used_for_acceleration(tmp_path):
     d = read_trajectory(_write(tmp_path, text), C7, "inertial")
     assert np.array_equal(d.v, v) and d.differentiated == ("a",)
     assert np.allclose(d.a, np.gradient(v, t, axis=0, edge_order=2), rtol=0, atol=0)
+
+
+REPO = __import__("pathlib").Path(__file__).parents[2]
+CSV_FILES = sorted(p for p in REPO.glob("**/*.csv") if ".venv" not in p.parts and "out" not in p.parts)
+
+
+@pytest.mark.parametrize("path", CSV_FILES, ids=lambda p: str(p.relative_to(REPO)))
+def test_rows_read_at_once_are_the_rows_read_field_by_field(path, monkeypatch):
+    # reference: the same file read with every row taken apart field by field (the reading
+    # that gives the diagnostics), bit for bit; a row of numbers is otherwise read at once
+    import lincov.model.trajectory_files as TF
+
+    header = next(ln for ln in path.read_text().splitlines() if ln.split("#")[0].strip())
+    names = [t.strip().lower() for t in header.replace(",", " ").split()]
+    cols = tuple(names) if all(n in TF.COLUMNS for n in names) else ("t", "x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az")[:len(names)]
+    quick = read_trajectory(path, cols, "inertial")
+    monkeypatch.setattr(TF, "_numbers", lambda line, count: None)
+    slow = read_trajectory(path, cols, "inertial")
+    for name in ("t", "r", "v", "a"):
+        assert np.array_equal(getattr(quick, name), getattr(slow, name)), name
+    assert quick.lines == slow.lines and quick.differentiated == slow.differentiated
+
+
+@pytest.mark.parametrize(
+    "text, row, column, message",
+    [
+        # reference: rows and columns counted by hand; each bad row comes after good ones
+        ("0,1,2,3\n10,1_0,2,3\n", 2, 4, "'1_0' in column x is not a number"),
+        ("0,1,2,3\n10,1,2,inf\n", 2, 8, "z = inf is not a finite number"),
+        ("0,1,2,3\n10,1,2,1e400\n", 2, 8, "z = 1e400 is not a finite number"),
+        ("0,1,2,3\n10,1,2,3,\n", 2, None, "expected 4 numbers (t x y z), found 5"),
+        ("0 1 2 3\n10\t1\t2\n", 2, None, "expected 4 numbers (t x y z), found 3"),
+        ("0 1 2 3\n10 1 2 x\n", 2, 8, "'x' in column z is not a number"),
+    ],
+)
+def test_row_errors_after_rows_of_numbers(tmp_path, text, row, column, message):
+    with pytest.raises(TrajectoryFileError) as err:
+        read_trajectory(_write(tmp_path, text), ("t", "x", "y", "z"), "inertial")
+    assert (err.value.row, err.value.column, err.value.message) == (row, column, message)
+
+
+def test_spaces_and_tabs_around_numbers_read_as_written(tmp_path):
+    # reference: the numbers written, separated by commas with spaces or by tabs
+    text = "0, 1.5 ,2,3\n 10 ,\t2.5, 3 , 4\n20\t3.5\t4\t5\n30 4.5  5 6 \n"
+    d = read_trajectory(_write(tmp_path, text), ("t", "x", "y", "z"), "inertial")
+    assert np.array_equal(d.t, [0.0, 10.0, 20.0, 30.0])
+    assert np.array_equal(d.r, [[1.5, 2, 3], [2.5, 3, 4], [3.5, 4, 5], [4.5, 5, 6]])
+    assert d.lines == (1, 2, 3, 4)

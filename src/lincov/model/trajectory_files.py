@@ -115,6 +115,20 @@ def _is_number(tok: str) -> bool:
     return "_" not in tok
 
 
+def _numbers(line: str, count: int) -> list[float] | None:
+    """The ``count`` finite numbers of a (comment-free) data line, read as
+    :func:`_fields` and :func:`_is_number` read them; None when the line is
+    anything else, and is then read field by field for its diagnostic."""
+    pieces = line.split(",") if "," in line else line.split()
+    if len(pieces) != count or "_" in line:
+        return None
+    try:
+        values = [float(p) for p in pieces]  # float() ignores the spaces _fields strips
+    except ValueError:
+        return None
+    return values if all(map(math.isfinite, values)) else None
+
+
 def read_trajectory(path, columns, frame: str = "inertial") -> TableData:
     """Read a trajectory file into a complete :class:`TableData`.
 
@@ -149,6 +163,12 @@ def read_trajectory(path, columns, frame: str = "inertial") -> TableData:
         line = raw.split("#", 1)[0]
         if not line.strip():
             continue
+        if data_rows:  # past the header (if any): a row of numbers is read at once
+            quick = _numbers(line, len(file_cols))
+            if quick is not None:
+                data_rows.append(quick)
+                row_lines.append(lineno)
+                continue
         fields = _fields(line)
         if not header_seen and not data_rows and not any(_is_number(tok) for tok, _ in fields):
             header_seen = True
@@ -187,20 +207,22 @@ def read_trajectory(path, columns, frame: str = "inertial") -> TableData:
     t = table[:, index["t"]].copy()
 
     # times strictly increasing
-    for k in range(1, len(t)):
-        if not t[k] > t[k - 1]:
-            raise TrajectoryFileError(
-                f"time {float(t[k])!r} s is not after the previous row's {float(t[k - 1])!r} s", row_lines[k]
-            )
+    later = t[1:] > t[:-1]
+    if not later.all():
+        k = int(np.flatnonzero(~later)[0]) + 1  # the first row whose time is not after the previous one's
+        raise TrajectoryFileError(
+            f"time {float(t[k])!r} s is not after the previous row's {float(t[k - 1])!r} s", row_lines[k]
+        )
     if len(t) < MIN_ROWS:
         raise TrajectoryFileError(
             f"trajectory file {str(path)!r} has {len(t)} data rows; at least {MIN_ROWS} are needed"
         )
     steps = np.diff(t)
     spacing = float(np.median(steps))
-    for k, dt in enumerate(steps, start=1):
-        if dt > GAP_FACTOR * spacing:
-            raise TrajectoryFileError(f"gap of {dt:g} s after {spacing:g} s spacing", row_lines[k])
+    gaps = np.flatnonzero(steps > GAP_FACTOR * spacing)
+    if gaps.size:
+        k = int(gaps[0]) + 1
+        raise TrajectoryFileError(f"gap of {steps[k - 1]:g} s after {spacing:g} s spacing", row_lines[k])
 
     def vector(name):
         return table[:, [index[c] for c in _VECTORS[name]]].copy()
