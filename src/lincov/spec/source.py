@@ -8,7 +8,7 @@ diagnostics, not exceptions; a YAML syntax error is one diagnostic.
 from __future__ import annotations
 
 import hashlib
-
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -320,7 +320,98 @@ def _read(path: Path, shown: str, where: Span, report: Report, origin: Span | No
     except OSError as exc:
         report.error(where, f"cannot read the file {_got_path(path)}", f"{type(exc).__name__}: {exc}".split("\n")[0])
         return None, ""
-    return parse_yaml(text, shown, report), text_digest(text)
+    digest = text_digest(text)
+    tree = library_tree(path, shown, text, digest)
+    return (tree if tree is not None else parse_yaml(text, shown, report)), digest
+
+
+# ------------------------------------------------- the library, parsed ahead
+#: the trees of the built-in library's YAML files, each with the sha256 of the text it
+#: was parsed from (scripts/make_library_trees.py): a file whose text is that text is
+#: not parsed again (issue 12: the body catalog alone took a quarter of `import numpy`)
+LIBRARY_TREES = "trees.json"
+TREES_FORMAT = 1
+_TREES: dict[str, dict] = {}
+
+
+def _library_entries() -> tuple[Path, dict]:
+    from lincov.spec.places import library_root
+
+    root = library_root()
+    if "entries" not in _TREES:
+        try:
+            saved = json.loads((root / LIBRARY_TREES).read_text(encoding="utf-8"))
+            ok = isinstance(saved, dict) and saved.get("format") == TREES_FORMAT
+            _TREES["entries"] = saved.get("files", {}) if ok else {}
+        except (OSError, ValueError):
+            _TREES["entries"] = {}
+    return root, _TREES["entries"]
+
+
+def library_tree(path: Path, shown: str, text: str, digest: str) -> YNode | None:
+    """The parsed-ahead tree of a library file whose text has sha256 ``digest``
+    (spans in ``shown``), or None: not a library file, or not the text the tree
+    was parsed from."""
+    root, entries = _library_entries()
+    try:
+        rel = Path(path).resolve().relative_to(Path(root).resolve()).as_posix()
+    except (OSError, ValueError, RuntimeError):
+        return None
+    entry = entries.get(rel)
+    if not isinstance(entry, dict) or entry.get("sha256") != digest:
+        return None
+    src = SourceText(shown, text)
+    try:
+        return _tree_from_json(entry["tree"], src)
+    except (KeyError, TypeError, ValueError, IndexError):
+        return None
+
+
+def tree_to_json(node: YNode) -> list:
+    """A tree as JSON lists (its spans' line and column; the file is the reader's)."""
+    s = node.span
+    if isinstance(node, YScalar):
+        return ["s", s.line, s.col, node.value, node.style, node.start, node.end]
+    if isinstance(node, YSeq):
+        return ["q", s.line, s.col, [tree_to_json(item) for item in node.items]]
+    if isinstance(node, YMap):
+        return ["m", s.line, s.col, [[tree_to_json(k), tree_to_json(v)] for k, v in node.entries]]
+    raise TypeError(f"cannot write a {type(node).__name__}")
+
+
+def _tree_from_json(item: list, src: SourceText) -> YNode:
+    kind, line, col = item[0], item[1], item[2]
+    span = Span(src.path, line, col)
+    if kind == "s":
+        return YScalar(span, item[3], item[4], src, item[5], item[6])
+    if kind == "q":
+        return YSeq(span, [_tree_from_json(i, src) for i in item[3]])
+    if kind == "m":
+        entries = []
+        for k, v in item[3]:
+            key = _tree_from_json(k, src)
+            if not isinstance(key, YScalar):
+                raise ValueError("a key that is not a scalar")
+            entries.append((key, _tree_from_json(v, src)))
+        return YMap(span, entries)
+    raise ValueError(f"unknown node kind {kind!r}")
+
+
+def library_trees_text() -> str:
+    """The JSON text of the library's trees file for the library's files as they are:
+    every YAML file that parses without a diagnostic."""
+    from lincov.spec.places import library_root
+
+    root = library_root()
+    files = {}
+    for f in sorted(Path(root).rglob("*.yaml")):
+        text = f.read_text(encoding="utf-8")
+        report = Report()
+        tree = parse_yaml(text, str(f), report)
+        if tree is None or report.items:
+            continue
+        files[f.relative_to(root).as_posix()] = {"sha256": text_digest(text), "tree": tree_to_json(tree)}
+    return json.dumps({"format": TREES_FORMAT, "files": files}, separators=(",", ":"), sort_keys=True) + "\n"
 
 
 def text_digest(text: str) -> str:
