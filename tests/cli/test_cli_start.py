@@ -27,16 +27,59 @@ def _imported(*argv: str) -> set[str]:
     return set(line.split()[1:])
 
 
+SHUTTLE = ROOT / "examples" / "shuttle" / "mission.yaml"  # the README's example (make demo)
+
+
 def test_help_imports_no_heavy_library():
-    assert not (_imported("--help") & HEAVY)
+    assert not (_imported("--help") & (HEAVY | {"rich", "difflib"}))  # rich where a table is printed, difflib for a hint
 
 
 def test_check_imports_no_plotting_or_dataset_library():
-    mods = _imported("check", str(ROOT / "examples" / "shuttle" / "mission.yaml"))
+    mods = _imported("check", str(SHUTTLE))
     assert "sympy" in mods  # it does formulate
-    # dask is installed here (a `studies` dependency) and pint would import it: lincov keeps it out
-    assert importlib.util.find_spec("dask") is not None
-    assert not (mods & {"matplotlib", "xarray", "pandas", "starlette", "dask"})
+    # dask and scipy are installed here (`studies` and `test` dependencies) and pint would
+    # import them: lincov keeps them out
+    assert importlib.util.find_spec("dask") is not None and importlib.util.find_spec("scipy") is not None
+    assert not (mods & {"matplotlib", "xarray", "pandas", "starlette", "dask", "scipy"})
+
+
+def test_check_reads_the_parser_tables_and_parses_only_the_mission_file():
+    # what `lincov check` of the example reads from the package rather than works out
+    code = ("import sys\nimport lincov.spec.source as S\nparsed = []\nreal = S.parse_yaml\n"
+            "def parse(text, shown, report):\n    parsed.append(shown)\n    return real(text, shown, report)\n"
+            "S.parse_yaml = parse\nfrom lincov.cli import main\nsys.argv = ['lincov', *sys.argv[1:]]\n"
+            "try:\n    main()\nexcept SystemExit:\n    pass\n"
+            "import lincov.expr.grammar as G\nprint('PARSED', G.PARSER_SOURCE, *parsed)")
+    out = subprocess.run([sys.executable, "-c", code, "check", str(SHUTTLE)], capture_output=True, text=True, cwd=ROOT)
+    line = [ln for ln in out.stdout.splitlines() if ln.startswith("PARSED ")]
+    assert line, out.stderr
+    assert line[-1].split()[1:] == ["tables", str(SHUTTLE)]  # the includes and the catalog were parsed ahead
+
+
+def test_check_pauses_the_collector_and_restores_it():
+    import gc
+
+    from click.testing import CliRunner
+
+    import lincov.cli as C
+
+    seen = []
+    real = C._print_layout
+
+    def layout(mission):
+        seen.append(gc.isenabled())
+        return real(mission)
+
+    assert gc.isenabled()
+    C._print_layout = layout
+    try:
+        result = CliRunner().invoke(C.lincov, ["check", str(SHUTTLE)])
+    finally:
+        C._print_layout = real
+    assert result.exit_code == 0, result.output
+    assert seen == [False] and gc.isenabled()
+    bad = CliRunner().invoke(C.lincov, ["check", str(ROOT / "tests" / "missions" / "bad" / "output_folded.yaml")])
+    assert bad.exit_code == 1 and gc.isenabled()  # also after an invalid mission
 
 
 def test_dask_still_imports_after_pint_was_kept_from_it():
@@ -44,6 +87,15 @@ def test_dask_still_imports_after_pint_was_kept_from_it():
             "import dask.array as da\nprint(int(da.ones(3).sum().compute()))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert out.stdout.strip() == "3", out.stderr
+
+
+def test_scipy_still_imports_after_pint_was_kept_from_it():
+    # reference: scipy.linalg.det of diag(2, 3) is 6; pint itself runs without SciPy
+    code = ("import lincov.spec.quantities as Q, sys\nassert 'scipy' not in sys.modules\n"
+            "import pint.compat, scipy.linalg, numpy as np\nassert not pint.compat.HAS_SCIPY\n"
+            "print(round(float(scipy.linalg.det(np.diag([2.0, 3.0])))), Q._to_si('1 km', 'm'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert out.stdout.split() == ["6", "1000.0"], out.stderr
 
 
 @pytest.mark.parametrize("name", sorted(_Group.LAZY))
