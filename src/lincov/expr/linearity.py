@@ -27,16 +27,21 @@ def _affine_split(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> tuple[list[sp.
     """(coefficients, rest) with expr == sum(c_j s_j) + rest, all free of ``symbols``; None if
     there is no such split (expr is not affine in the symbols)."""
     wanted = set(symbols)
-    if not expr.free_symbols & wanted:
+    free = expr.free_symbols
+    if not free & wanted:
         return [sp.Integer(0)] * len(symbols), expr
     coeffs = []
     for s in symbols:
+        if isinstance(s, sp.Symbol) and s not in free:  # d expr / d s is 0, without building the derivative
+            coeffs.append(sp.Integer(0))
+            continue
         # A[i, j] = d value_i / d symbol_j, which must not depend on any symbol
         c = sp.diff(expr, s)
         if c.free_symbols & wanted:
             return None
         coeffs.append(c)
-    rest = expr.subs({s: 0 for s in symbols})
+    # setting a symbol the expression does not hold to 0 changes nothing: only the others
+    rest = expr.subs({s: 0 for s in symbols if not isinstance(s, sp.Symbol) or s in free})
     # a symbol hidden where derivatives do not see it (a Piecewise condition) breaks the identity
     residual = expr - sum((c * s for c, s in zip(coeffs, symbols)), sp.Integer(0)) - rest
     if rest.free_symbols & wanted or residual.free_symbols & wanted or rest.has(sp.zoo, sp.nan):
@@ -87,4 +92,7 @@ def jacobian(value: object, symbols: Sequence[sp.Symbol], *, what: str = "expres
     (the measurement sensitivity b = dh/dx of thesis 2.2.2 when m = 1)."""
     rows = _components(value, what)
     symbols = list(symbols)
-    return sp.ImmutableMatrix(len(rows), len(symbols), [sp.diff(e, s) for e in rows for s in symbols])
+    frees = [sp.sympify(e).free_symbols for e in rows]
+    return sp.ImmutableMatrix(len(rows), len(symbols),
+                              [sp.Integer(0) if isinstance(s, sp.Symbol) and s not in free else sp.diff(e, s)
+                               for e, free in zip(rows, frees) for s in symbols])

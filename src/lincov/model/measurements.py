@@ -252,8 +252,11 @@ class Formulator:
             vector = isinstance(h, sp.MatrixBase)
             for hk in _flat(h):  # per component of a vector measurement
                 row: dict[str, sp.Expr] = {}
+                free = sp.sympify(hk).free_symbols
                 for key_, syms in error_syms.items():
                     for k, s in enumerate(syms):
+                        if isinstance(s, sp.Symbol) and s not in free:
+                            continue  # d hk / d s = 0: no entry
                         d = sp.diff(hk, s).xreplace(zero)
                         if d != 0:
                             row[f"{key_}[{k}]" if len(syms) == 3 else key_] = d
