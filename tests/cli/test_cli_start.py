@@ -1,7 +1,8 @@
-"""The command line starts lean (issue 12, "Lean and quick"): `lincov --help`
-imports none of the heavy libraries and `lincov check` none of the plotting
-and dataset ones.  What is imported is checked, not how long it takes (speed
-is measured by make bench)."""
+"""The command line starts lean (issue 12, "Lean and quick"; docs/STARTUP.md):
+`lincov --help` imports none of the heavy libraries and `lincov check` none of
+the plotting, dataset or SciPy ones; check reads the parser tables and the
+library's parsed trees instead of working them out, and pauses the garbage
+collector.  What is imported and done is checked, not how long it takes."""
 from __future__ import annotations
 
 import importlib
