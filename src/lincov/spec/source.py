@@ -338,14 +338,15 @@ def _library_entries() -> tuple[Path, dict]:
     from lincov.spec.places import library_root
 
     root = library_root()
-    if "entries" not in _TREES:
+    key = str(root)
+    if key not in _TREES:  # read once per process
         try:
             saved = json.loads((root / LIBRARY_TREES).read_text(encoding="utf-8"))
             ok = isinstance(saved, dict) and saved.get("format") == TREES_FORMAT
-            _TREES["entries"] = saved.get("files", {}) if ok else {}
+            _TREES[key] = saved.get("files", {}) if ok else {}
         except (OSError, ValueError):
-            _TREES["entries"] = {}
-    return root, _TREES["entries"]
+            _TREES[key] = {}
+    return root, _TREES[key]
 
 
 def library_tree(path: Path, shown: str, text: str, digest: str) -> YNode | None:
