@@ -50,11 +50,13 @@ def test_check_reads_the_parser_tables_and_parses_only_the_mission_file():
             "def parse(text, shown, report):\n    parsed.append(shown)\n    return real(text, shown, report)\n"
             "S.parse_yaml = parse\nfrom lincov.cli import main\nsys.argv = ['lincov', *sys.argv[1:]]\n"
             "try:\n    main()\nexcept SystemExit:\n    pass\n"
-            "import lincov.expr.grammar as G\nprint('PARSED', G.PARSER_SOURCE, *parsed)")
+            "import lincov.expr.grammar as G\nprint('PARSED', G.PARSER_SOURCE, *parsed)\n"
+            "print('MASKED', 'numpy.ma' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code, "check", str(SHUTTLE)], capture_output=True, text=True, cwd=ROOT)
     line = [ln for ln in out.stdout.splitlines() if ln.startswith("PARSED ")]
     assert line, out.stderr
     assert line[-1].split()[1:] == ["tables", str(SHUTTLE)]  # the includes and the catalog were parsed ahead
+    assert "MASKED False" in out.stdout  # numpy's masked arrays (imported by numpy.median) are not needed
 
 
 def test_check_pauses_the_collector_and_restores_it():

@@ -206,3 +206,13 @@ def test_spaces_and_tabs_around_numbers_read_as_written(tmp_path):
     assert np.array_equal(d.t, [0.0, 10.0, 20.0, 30.0])
     assert np.array_equal(d.r, [[1.5, 2, 3], [2.5, 3, 4], [3.5, 4, 5], [4.5, 5, 6]])
     assert d.lines == (1, 2, 3, 4)
+
+
+def test_median_spacing_is_numpy_s_median():
+    # reference: numpy.median, on odd and even counts, repeated and random steps
+    from lincov.model.trajectory_files import _median
+
+    rng = np.random.default_rng(12)
+    for n in (3, 4, 5, 10, 11, 1507):
+        for x in (rng.uniform(0.0, 100.0, n), rng.integers(1, 4, n).astype(float) * 0.1, np.full(n, 10.0)):
+            assert _median(x) == float(np.median(x))

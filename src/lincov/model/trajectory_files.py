@@ -115,6 +115,15 @@ def _is_number(tok: str) -> bool:
     return "_" not in tok
 
 
+def _median(x: np.ndarray) -> float:
+    """``numpy.median`` of finite values, as numpy computes it (the middle one, or the
+    mean of the middle two), without the NaN check for which numpy imports its masked
+    arrays (issue 12: a tenth of `import numpy`)."""
+    s = np.sort(x)
+    k = len(s) // 2
+    return float(s[k]) if len(s) % 2 else float((s[k - 1] + s[k]) / 2)
+
+
 def _numbers(line: str, count: int) -> list[float] | None:
     """The ``count`` finite numbers of a (comment-free) data line, read as
     :func:`_fields` and :func:`_is_number` read them; None when the line is
@@ -218,7 +227,7 @@ def read_trajectory(path, columns, frame: str = "inertial") -> TableData:
             f"trajectory file {str(path)!r} has {len(t)} data rows; at least {MIN_ROWS} are needed"
         )
     steps = np.diff(t)
-    spacing = float(np.median(steps))
+    spacing = _median(steps)
     gaps = np.flatnonzero(steps > GAP_FACTOR * spacing)
     if gaps.size:
         k = int(gaps[0]) + 1
