@@ -515,6 +515,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add("")
 
     # ---- scalar update
+    add(_RANK_K.strip("\n"))
+    add("")
     beta = m.underweighting
     cons_idx = [i for i, c in enumerate(m.consider) if c]
     if m.measurements:
@@ -528,7 +530,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
         if consider:
             add("static const int consider_index[] = {" + ", ".join(map(str, consider)) + "};")
         add("static void update_flush(void);")
-        add(_RANK_K.strip("\n"))
+        add("static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N]) { rank_k_rows(A, p, G, M, 0, N); }")
         update, flush = blocked_update(m.update, beta, consider, SHRINK_LIMIT)
         L.extend(_STATEMENTS.function(update))
         L.extend(_STATEMENTS.function(flush))

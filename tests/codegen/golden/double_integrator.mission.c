@@ -206,33 +206,20 @@ static void propagate(double t0, double t1)
     }
 }
 
-/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md "Blocked updates") ---- */
-#define NBLOCK 8 /* updates a block (lincov.model.blocking) */
-static double blk_g[NBLOCK][N];
-static double blk_s[NBLOCK][NBLOCK];
-static double blk_l[NBLOCK][NBLOCK];
-static double blk_sh[NBLOCK][NBLOCK];
-static double blk_a[NBLOCK];
-static double blk_m[NBLOCK][N];
-static double blk_cf[NBLOCK][NBLOCK];
-static double blk_ci[NBLOCK][NBLOCK];
-static double blk_t[NBLOCK][NBLOCK];
-static int blk_p; /* deferred updates */
-static int lower_stale; /* updates write the upper triangle of E only */
-static void update_flush(void);
-/* lincov C runtime, rank_k.c: the rank-k product of a blocked update; needs N.
- * Pasted into every mission.c with measurements by lincov/codegen/c.py (the program stays one file). */
-/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for j >= i (SEMANTICS.md "Blocked updates"), in tiles of
+/* lincov C runtime, rank_k.c: the rank-k product of a blocked update and of the PSD check's
+ * Cholesky factorization; needs N.  Pasted into every mission.c by lincov/codegen/c.py (the program
+ * stays one file). */
+/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for i0 <= i <= j < n (SEMANTICS.md "Blocked updates"), in tiles of
  * 4 rows x 32 columns whose sums stay in registers over the p terms, so A is read and written once
  * a block.  A tile starts at a multiple of 32 and may write entries left of the diagonal: those lie
  * in the lower triangle, which the program mirrors from the upper one before it is read.  For each
  * entry the terms are added in the order l = 0, 1, ..., p-1 (every path below, so GNU C's vector
  * types, used where the CPU has wide vectors, and the plain C99 loops give the same numbers, bit
  * for bit). */
-static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0)
+static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0, int n)
 {
     int j, l;
-    for (j = j0; j < N; ++j) {
+    for (j = j0; j < n; ++j) {
         double s = A[i][j];
         for (l = 0; l < p; ++l) s += G[l][i] * M[l][j];
         A[i][j] = s;
@@ -278,16 +265,32 @@ static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], i
     }
 }
 #endif
-static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N])
+static void rank_k_rows(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i0, int n)
 {
-    const int full = N - N % 32; /* columns in whole tiles */
+    const int full = n - n % 32; /* columns in whole tiles */
     int i, j, r;
-    for (i = 0; i + 4 <= N; i += 4) {
+    for (i = i0; i + 4 <= n; i += 4) {
         for (j = i - i % 32; j < full; j += 32) rank_k_tile(A, p, G, M, i, j);
-        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, i + r > full ? i + r : full);
+        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, i + r > full ? i + r : full, n);
     }
-    for (; i < N; ++i) rank_k_row(A, p, G, M, i, i);
+    for (; i < n; ++i) rank_k_row(A, p, G, M, i, i, n);
 }
+
+/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md "Blocked updates") ---- */
+#define NBLOCK 8 /* updates a block (lincov.model.blocking) */
+static double blk_g[NBLOCK][N];
+static double blk_s[NBLOCK][NBLOCK];
+static double blk_l[NBLOCK][NBLOCK];
+static double blk_sh[NBLOCK][NBLOCK];
+static double blk_a[NBLOCK];
+static double blk_m[NBLOCK][N];
+static double blk_cf[NBLOCK][NBLOCK];
+static double blk_ci[NBLOCK][NBLOCK];
+static double blk_t[NBLOCK][NBLOCK];
+static int blk_p; /* deferred updates */
+static int lower_stale; /* updates write the upper triangle of E only */
+static void update_flush(void);
+static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N]) { rank_k_rows(A, p, G, M, 0, N); }
 /* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
  * E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
 static double update(const int *idx, const double *b, int nb, double alpha2)
@@ -490,7 +493,7 @@ static void measurements_at(double t)
     }
 }
 
-/* lincov C runtime, psd.c: the PSD check of an output time; needs N, E[N][N], state_group, group_start, group_stop and <math.h>.
+/* lincov C runtime, psd.c: the PSD check of an output time; needs N, E[N][N], state_group, group_start, group_stop, rank_k_rows (rank_k.c) and <math.h>.
  * Pasted into every mission.c that uses it by lincov/codegen/c.py (the program stays one file). */
 /* PSD check at an output time (SEMANTICS.md "Output"): on the correlation form
  * E_ij / sqrt(d_i d_j) of the states with d_i > 0, the smallest eigenvalue must be
@@ -498,30 +501,33 @@ static void measurements_at(double t)
  * cheaply; only when both fail does a cyclic Jacobi eigenvalue routine find the
  * eigenvalue and its vector. */
 static double Cw[N][N], Vw[N][N];
-/* x . y over the first n entries, four partial sums (independent chains for the pipeline) */
-static double dot(const double *x, const double *y, int n)
-{
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    int k = 0;
-    for (; k + 4 <= n; k += 4) {
-        s0 += x[k] * y[k];
-        s1 += x[k + 1] * y[k + 1];
-        s2 += x[k + 2] * y[k + 2];
-        s3 += x[k + 3] * y[k + 3];
-    }
-    for (; k < n; ++k) s0 += x[k] * y[k];
-    return (s0 + s1) + (s2 + s3);
-}
+/* C + 1e-8 I = U'U (U upper, in Cw's upper triangle) by blocks of 32 rows: each block's rows are
+ * factored and the trailing rows updated by one rank-32 product (rank_k.c), so the n^3/3 flops run
+ * from cache and in vector registers; 0 when a pivot is not positive */
+static double Cpanel[32][N];
 static int cholesky_shifted(int m)
 {
-    int i, j;
+    int i, j, k, k0, kb;
     if (m > N) return 0; /* cannot happen; bounds the loops for the compiler */
-    for (j = 0; j < m; ++j) {
-        double d = Cw[j][j] + 1e-8 - dot(Cw[j], Cw[j], j);
-        if (!(d > 0.0)) return 0;
-        d = sqrt(d);
-        Cw[j][j] = d;
-        for (i = j + 1; i < m; ++i) Cw[i][j] = (Cw[i][j] - dot(Cw[i], Cw[j], j)) / d;
+    for (j = 0; j < m; ++j) Cw[j][j] += 1e-8;
+    for (k0 = 0; k0 < m; k0 += kb) {
+        kb = m - k0 < 32 ? m - k0 : 32;
+        for (j = k0; j < k0 + kb; ++j) {
+            double d = Cw[j][j];
+            if (!(d > 0.0)) return 0;
+            d = sqrt(d);
+            Cw[j][j] = d;
+            for (k = j + 1; k < m; ++k) Cw[j][k] /= d;
+            for (i = j + 1; i < k0 + kb; ++i) {
+                const double x = Cw[j][i];
+                for (k = i; k < m; ++k) Cw[i][k] -= x * Cw[j][k];
+            }
+        }
+        if (k0 + kb < m) {
+            for (i = 0; i < kb; ++i)
+                for (k = 0; k < m; ++k) Cpanel[i][k] = -Cw[k0 + i][k];
+            rank_k_rows(Cw, kb, &Cw[k0], Cpanel, k0 + kb, m);
+        }
     }
     return 1;
 }

@@ -1,4 +1,4 @@
-/* lincov C runtime, psd.c: the PSD check of an output time; needs N, E[N][N], state_group, group_start, group_stop and <math.h>.
+/* lincov C runtime, psd.c: the PSD check of an output time; needs N, E[N][N], state_group, group_start, group_stop, rank_k_rows (rank_k.c) and <math.h>.
  * Pasted into every mission.c that uses it by lincov/codegen/c.py (the program stays one file). */
 /* PSD check at an output time (SEMANTICS.md "Output"): on the correlation form
  * E_ij / sqrt(d_i d_j) of the states with d_i > 0, the smallest eigenvalue must be
@@ -6,30 +6,33 @@
  * cheaply; only when both fail does a cyclic Jacobi eigenvalue routine find the
  * eigenvalue and its vector. */
 static double Cw[N][N], Vw[N][N];
-/* x . y over the first n entries, four partial sums (independent chains for the pipeline) */
-static double dot(const double *x, const double *y, int n)
-{
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    int k = 0;
-    for (; k + 4 <= n; k += 4) {
-        s0 += x[k] * y[k];
-        s1 += x[k + 1] * y[k + 1];
-        s2 += x[k + 2] * y[k + 2];
-        s3 += x[k + 3] * y[k + 3];
-    }
-    for (; k < n; ++k) s0 += x[k] * y[k];
-    return (s0 + s1) + (s2 + s3);
-}
+/* C + 1e-8 I = U'U (U upper, in Cw's upper triangle) by blocks of 32 rows: each block's rows are
+ * factored and the trailing rows updated by one rank-32 product (rank_k.c), so the n^3/3 flops run
+ * from cache and in vector registers; 0 when a pivot is not positive */
+static double Cpanel[32][N];
 static int cholesky_shifted(int m)
 {
-    int i, j;
+    int i, j, k, k0, kb;
     if (m > N) return 0; /* cannot happen; bounds the loops for the compiler */
-    for (j = 0; j < m; ++j) {
-        double d = Cw[j][j] + 1e-8 - dot(Cw[j], Cw[j], j);
-        if (!(d > 0.0)) return 0;
-        d = sqrt(d);
-        Cw[j][j] = d;
-        for (i = j + 1; i < m; ++i) Cw[i][j] = (Cw[i][j] - dot(Cw[i], Cw[j], j)) / d;
+    for (j = 0; j < m; ++j) Cw[j][j] += 1e-8;
+    for (k0 = 0; k0 < m; k0 += kb) {
+        kb = m - k0 < 32 ? m - k0 : 32;
+        for (j = k0; j < k0 + kb; ++j) {
+            double d = Cw[j][j];
+            if (!(d > 0.0)) return 0;
+            d = sqrt(d);
+            Cw[j][j] = d;
+            for (k = j + 1; k < m; ++k) Cw[j][k] /= d;
+            for (i = j + 1; i < k0 + kb; ++i) {
+                const double x = Cw[j][i];
+                for (k = i; k < m; ++k) Cw[i][k] -= x * Cw[j][k];
+            }
+        }
+        if (k0 + kb < m) {
+            for (i = 0; i < kb; ++i)
+                for (k = 0; k < m; ++k) Cpanel[i][k] = -Cw[k0 + i][k];
+            rank_k_rows(Cw, kb, &Cw[k0], Cpanel, k0 + kb, m);
+        }
     }
     return 1;
 }

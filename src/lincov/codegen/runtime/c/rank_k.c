@@ -1,16 +1,17 @@
-/* lincov C runtime, rank_k.c: the rank-k product of a blocked update; needs N.
- * Pasted into every mission.c with measurements by lincov/codegen/c.py (the program stays one file). */
-/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for j >= i (SEMANTICS.md "Blocked updates"), in tiles of
+/* lincov C runtime, rank_k.c: the rank-k product of a blocked update and of the PSD check's
+ * Cholesky factorization; needs N.  Pasted into every mission.c by lincov/codegen/c.py (the program
+ * stays one file). */
+/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for i0 <= i <= j < n (SEMANTICS.md "Blocked updates"), in tiles of
  * 4 rows x 32 columns whose sums stay in registers over the p terms, so A is read and written once
  * a block.  A tile starts at a multiple of 32 and may write entries left of the diagonal: those lie
  * in the lower triangle, which the program mirrors from the upper one before it is read.  For each
  * entry the terms are added in the order l = 0, 1, ..., p-1 (every path below, so GNU C's vector
  * types, used where the CPU has wide vectors, and the plain C99 loops give the same numbers, bit
  * for bit). */
-static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0)
+static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0, int n)
 {
     int j, l;
-    for (j = j0; j < N; ++j) {
+    for (j = j0; j < n; ++j) {
         double s = A[i][j];
         for (l = 0; l < p; ++l) s += G[l][i] * M[l][j];
         A[i][j] = s;
@@ -56,13 +57,13 @@ static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], i
     }
 }
 #endif
-static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N])
+static void rank_k_rows(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i0, int n)
 {
-    const int full = N - N % 32; /* columns in whole tiles */
+    const int full = n - n % 32; /* columns in whole tiles */
     int i, j, r;
-    for (i = 0; i + 4 <= N; i += 4) {
+    for (i = i0; i + 4 <= n; i += 4) {
         for (j = i - i % 32; j < full; j += 32) rank_k_tile(A, p, G, M, i, j);
-        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, i + r > full ? i + r : full);
+        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, i + r > full ? i + r : full, n);
     }
-    for (; i < N; ++i) rank_k_row(A, p, G, M, i, i);
+    for (; i < n; ++i) rank_k_row(A, p, G, M, i, i, n);
 }
