@@ -43,6 +43,7 @@ import math
 import numpy as np
 from scipy.linalg import solve_triangular
 from scipy.linalg.blas import dsyr2k as _syr2k
+from scipy.linalg.lapack import dpotrf as _potrf, dtrtri as _trtri
 
 from lincov.model.blocking import SHRINK_LIMIT, update_block_size
 
@@ -338,21 +339,18 @@ class BlockedUpdate:
         self.flush(E)
         out = np.empty(m)
         K = self.block
+        kalman = self.beta == 0.0
         i = 0
         while i < m:
             cols, vals, a = rows.cols[i:i + K], rows.vals[i:i + K], rows.alpha2[i:i + K]
             G = np.matmul(vals[:, None, :], E[cols])[:, 0, :]  # g_j = E_0 b_j (E symmetric)
             S = np.einsum("ljw,jw->lj", G[:, cols], vals)  # S[l, j] = g_l' b_j = b_l' E_0 b_j
-            got = self._eliminate(S, a) if self.beta == 0.0 and (a > 0.0).all() else None
-            if got is not None:
-                R, s2, M, d, used = got
+            used = self._kalman(E, G, S, a, out[i:i + K], work) if kalman and (a > 0.0).all() else 0
+            if not used:
+                R, s2, keep, used = self._recursion(S, a)
                 out[i:i + used] = s2[:used]
-                self._flush_inverse(E, R[:used, :used], d[:used], M[:used, :used], G[:used], work)
-                i += used
-                continue
-            R, s2, keep, used = self._recursion(S, a)
-            out[i:i + used] = s2[:used]
-            self._flush_span(E, R[:used, :used], G[:used], S[:used, :used], a[:used], keep[:used], s2[:used], work)
+                self._flush_span(E, R[:used, :used], G[:used], S[:used, :used], a[:used], keep[:used],
+                                 s2[:used], work)
             i += used
         return out
 
@@ -364,48 +362,57 @@ class BlockedUpdate:
         over = np.flatnonzero(np.diagonal(S)[1:] > SHRINK_LIMIT * s2[1:])
         return int(over[0]) + 1 if over.size else len(s2)
 
-    def _eliminate(self, S, a):
-        """R, s2, M, d, used for c_j = -1/k_j: ``M = S + D = L diag(k) L'``, R = L^-1, d the
-        Cholesky factor's diagonal; None when not positive definite."""
+    def _kalman(self, E, G, S, a, s2_out, work=None) -> int:
+        """The block without underweighting (every form's gain is then Kalman's), applied to E;
+        returns how many of its updates it took (their s2 in ``s2_out``), 0 when ``M = S + D``
+        (``D = diag(alpha2)``) or ``2I - P`` below is not numerically positive definite (the
+        caller then runs :meth:`_recursion`).
+
+        ``M = C C' = L diag(d^2) L'`` (LAPACK potrf, C lower), ``R = L^-1 = diag(d) C^-1``
+        (trtri) and ``s2_j = R[j] S[:, j]``: Gaussian elimination is the recursion of
+        :meth:`apply_rows` with ``c = -1/k``.  The change is Joseph's product of the block,
+        ``G' (Cv M Cv - 2 Cv) G`` with ``Cv = C^-T C^-1`` (SEMANTICS "Blocked updates"), here
+        as ``-H' H`` with ``H = Lp' C^-1 G`` and ``Lp Lp' = 2I - P``, ``P = C^-1 M C^-T``: the same
+        matrix (``Cv M Cv - 2 Cv = C^-T (P - 2I) C^-1``), so an error in ``C^-1`` still changes it
+        only to second order (P = I exactly in exact arithmetic, so ``2I - P`` is near I and its
+        factor exact to rounding), and ``H' H`` is one BLAS syrk (half the flops of ``T + T'``,
+        exactly symmetric)."""
         q = len(a)
         M = S + S.T
         M *= 0.5
-        M[np.diag_indices(q)] += a
-        try:
-            C = np.linalg.cholesky(M)
-        except np.linalg.LinAlgError:
-            return None
-        d = np.diagonal(C)
+        M.flat[::q + 1] += a
+        C, info = _potrf(M, lower=1, clean=1, overwrite_a=0)
+        if info:
+            return 0
+        d = C.diagonal().copy()
         if not (d > 0.0).all():
-            return None
-        # R = L^-1 of the unit lower triangular L = C / d (a triangular solve, not a general inverse)
-        R = solve_triangular(C, np.eye(q), lower=True, check_finite=False)
-        R *= d[:, None]
-        s2 = np.einsum("jl,lj->j", R, S)  # s2_j = b_j' U_j = R[j] S[:, j]
-        k = s2 + a
-        if not (k > 0.0).all():
-            return None
-        return R, s2, M, d, self._used(S, s2)
-
-    def _flush_inverse(self, E, R, d, M, G, work=None) -> None:
-        """The block without underweighting (every form's gain is Kalman's): in exact arithmetic
-        :meth:`_flush_span`'s ``Cv`` is ``M^-1`` and its change ``-G' M^-1 G``; here in Joseph's
-        arrangement, ``T + T'`` with ``T = G' N G``, ``2 N = Cv M Cv - Cv - Cv'`` and
-        ``Cv = C^-T C^-1`` from the Cholesky factor C (``C^-1 = R / d``, the leading block of
-        R when the block ends early): an error dCv in Cv changes ``2 N`` only by ``dCv' M dCv``,
-        second order, as the sequential Joseph form is in its gain."""
-        Ci = R / d[:, None]
-        Cv = Ci.T @ Ci
-        N = Cv.T @ (M @ Cv)
-        N -= Cv
-        N -= Cv.T
-        N *= 0.5
+            return 0
+        Ci, info = _trtri(C, lower=1)
+        if info:
+            return 0
+        # s2_j = b_j' U_j = R[j] S[:, j] with R = diag(d) C^-1
+        s2 = np.einsum("jl,lj->j", Ci, S)
+        s2 *= d
+        if not (s2 + a > 0.0).all():
+            return 0
+        used = self._used(S, s2)
+        if used < q:  # the leading block of C^-1 is the inverse of C's leading block
+            Ci, M, G = Ci[:used, :used], M[:used, :used], G[:used]
+        P = Ci @ M
+        P = P @ Ci.T
+        P *= -1.0
+        P.flat[::used + 1] += 2.0
+        Lp, info = _potrf(P, lower=1, clean=1, overwrite_a=1)
+        if info:
+            return 0
+        H = (Lp.T @ Ci) @ G
+        s2_out[:used] = s2[:used]
         if work is None:
-            T = G.T @ (N @ G)
-            T += T.T.copy()
+            E -= H.T @ H
         else:
-            T = symmetric_rank2k(G, N @ G, work)
-        E += T
+            np.matmul(H.T, H, out=work)
+            E -= work
+        return used
 
     def _recursion(self, S, a):
         """R, s2 one update at a time (underweighting, zero variances)."""
