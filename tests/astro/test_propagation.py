@@ -12,6 +12,7 @@ from lincov.astro.propagation import (
     hermite,
     orbit_state,
     rk4_orbit,
+    rk4_orbits,
     rotating_to_inertial,
     tabulated_state,
 )
@@ -59,6 +60,28 @@ def test_rk4_orbit_one_step_is_classical_rk4():
     R, V, _ = rk4_orbit(r0, v0, [5.0, 5.0 + h], _point_mass)
     assert np.allclose(R[1], y1[:3], rtol=1e-15, atol=0)
     assert np.allclose(V[1], y1[3:], rtol=1e-15, atol=0)
+
+
+@pytest.mark.parametrize("model", ["point_mass", "j2", "zonal"])
+def test_rk4_orbits_rows_are_each_orbits_own_rk4(model):
+    # reference: rk4_orbit of each orbit alone (itself checked against Kepler above); the
+    # batched integration of several orbits under one field (the engine's Nominal integrates
+    # every orbiter of a body at once) must give each one bit for bit the same values
+    pole = (0.1, -0.2, 1.0)
+
+    def g(r):
+        return gravity.body_acceleration(r, MU, 6.378e6, model, 1.0826e-3, (-2.5e-6, -1.6e-6), pole)
+
+    states = [elements_to_state(a, e, i, 0.3 * j, 0.2, 0.7 * j, MU)
+              for j, (a, e, i) in enumerate([(7.0e6, 0.01, 0.9), (2.656e7, 0.0, 0.96), (4.2e7, 0.2, 0.1), (9.0e6, 0.1, 2.0)])]
+    t = np.concatenate([np.linspace(0.0, 3000.0, 41), [3010.0, 3055.5]])
+    R, V, A = rk4_orbits(np.array([s[0] for s in states]), np.array([s[1] for s in states]), t, g)
+    assert R.shape == V.shape == A.shape == (t.size, 4, 3)
+    for p, (r0, v0) in enumerate(states):
+        Rp, Vp, Ap = rk4_orbit(r0, v0, t, g)
+        np.testing.assert_array_equal(R[:, p], Rp)
+        np.testing.assert_array_equal(V[:, p], Vp)
+        np.testing.assert_array_equal(A[:, p], Ap)
 
 
 coef = st.floats(-10.0, 10.0, allow_nan=False)

@@ -37,13 +37,25 @@ def rk4_orbit(r0, v0, times, accel: Callable[[np.ndarray], np.ndarray]) -> tuple
     ``k3 = (v + h/2 k2v, g(r + h/2 k2r))``, ``k4 = (v + h k3v, g(r + h k3r))``,
     ``y <- y + h/6 (k1 + 2 k2 + 2 k3 + k4)``.
     """
+    r0 = np.asarray(r0, dtype=float).reshape(1, 3)
+    v0 = np.asarray(v0, dtype=float).reshape(1, 3)
+    R, V, A = rk4_orbits(r0, v0, times, lambda r: np.asarray(accel(r[0]), dtype=float).reshape(1, 3))
+    return R[:, 0], V[:, 0], A[:, 0]
+
+
+def rk4_orbits(r0, v0, times, accel: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`rk4_orbit` for P orbits under one field at once: ``r0``, ``v0`` (P, 3),
+    ``accel`` maps (P, 3) positions to (P, 3) accelerations row by row; returns ``R``, ``V``,
+    ``A`` (N, P, 3).  Every operation is the single orbit's, row-wise, so each orbit's
+    values are those of its own :func:`rk4_orbit` as long as ``accel`` treats rows alone
+    (the gravity models of :mod:`lincov.astro.gravity` do)."""
     times = np.asarray(times, dtype=float)
     n = times.shape[0]
-    R = np.empty((n, 3))
-    V = np.empty((n, 3))
-    A = np.empty((n, 3))
-    r = np.asarray(r0, dtype=float).reshape(3).copy()
-    v = np.asarray(v0, dtype=float).reshape(3).copy()
+    r = np.array(r0, dtype=float).reshape(-1, 3)
+    v = np.array(v0, dtype=float).reshape(-1, 3)
+    R = np.empty((n,) + r.shape)
+    V = np.empty((n,) + r.shape)
+    A = np.empty((n,) + r.shape)
     R[0], V[0] = r, v
     A[0] = accel(r)
     for k in range(n - 1):

@@ -52,6 +52,7 @@ class Nominal:
         self.times = np.asarray(times, dtype=float)
         self.mid_times = 0.5 * (self.times[:-1] + self.times[1:])
         self.platforms: dict[str, PlatformStates] = {}
+        self._orbits = self._integrate_orbiters(problem)
         for tr in problem.trajectories:
             self.platforms[tr.name] = self._platform(tr)
         self._signal_index = [(s.obj, _QUANTITY[s.quantity], s.component) for s in problem.signals]
@@ -66,13 +67,30 @@ class Nominal:
         return None if name is None else self.problem.body(name)
 
     # ---------------------------------------------------------------- platforms
+    def _integrate_orbiters(self, problem: Problem) -> dict:
+        """name -> (R, V, A) of every orbiter on the grid: the orbiters of one central body are
+        integrated together (:func:`lincov.astro.propagation.rk4_orbits`, row by row the values
+        of each one's own :func:`~lincov.astro.propagation.rk4_orbit`)."""
+        groups: dict = {}
+        for tr in problem.trajectories:
+            if isinstance(tr, OrbiterTrajectory):
+                groups.setdefault(tr.body, []).append(tr)
+        out = {}
+        for body, trs in groups.items():
+            r0 = np.array([np.asarray(tr.r0, dtype=float).reshape(3) for tr in trs])
+            v0 = np.array([np.asarray(tr.v0, dtype=float).reshape(3) for tr in trs])
+            R, V, A = propagation.rk4_orbits(r0, v0, self.times, gravity_of(self._body(body)))
+            for p, tr in enumerate(trs):
+                out[tr.name] = (R[:, p], V[:, p], A[:, p])
+        return out
+
     def _platform(self, tr) -> PlatformStates:
         t, tm = self.times, self.mid_times
         if isinstance(tr, OrbiterTrajectory):
             body = self._body(tr.body)
             g = gravity_of(body)
             # SEMANTICS, Orbiter: one classical RK4 step per simulation step
-            R, V, A = propagation.rk4_orbit(tr.r0, tr.v0, t, g)
+            R, V, A = self._orbits[tr.name]
             # midpoints: r Hermite of (r, v), v Hermite of (v, a), a = g(r_mid)
             t0, t1, tt = t[:-1, None], t[1:, None], tm[:, None]
             rm, _ = propagation.hermite(t0, t1, R[:-1], V[:-1], R[1:], V[1:], tt)
