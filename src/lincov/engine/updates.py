@@ -42,7 +42,7 @@ import math
 
 import numpy as np
 from scipy.linalg import solve_triangular
-from scipy.linalg.blas import dsyr2k as _syr2k
+from scipy.linalg.blas import dsyr2k as _syr2k, dtrmm as _trmm
 from scipy.linalg.lapack import dpotrf as _potrf, dtrtri as _trtri
 
 from lincov.model.blocking import SHRINK_LIMIT, update_block_size
@@ -271,6 +271,8 @@ class BlockedUpdate:
         self.a = np.empty(K)  # alpha2_j
         self.idx: list = [None] * K
         self.p = 0
+        self._two_eye = 2.0 * np.eye(K)
+        self._T = None  # the (n, n) change of a block when no scratch is given (:meth:`_kalman`)
 
     def __call__(self, E: np.ndarray, idx, b: np.ndarray, alpha2: float) -> float:
         p, X, W = self.p, self.X, self.W
@@ -382,10 +384,8 @@ class BlockedUpdate:
         M *= 0.5
         M.flat[::q + 1] += a
         C, info = _potrf(M, lower=1, clean=1, overwrite_a=0)
-        if info:
-            return 0
-        d = C.diagonal().copy()
-        if not (d > 0.0).all():
+        d = C.diagonal()
+        if info or not d.min() > 0.0:
             return 0
         Ci, info = _trtri(C, lower=1)
         if info:
@@ -393,25 +393,28 @@ class BlockedUpdate:
         # s2_j = b_j' U_j = R[j] S[:, j] with R = diag(d) C^-1
         s2 = np.einsum("jl,lj->j", Ci, S)
         s2 *= d
-        if not (s2 + a > 0.0).all():
+        if not (s2 + a).min() > 0.0:
             return 0
-        used = self._used(S, s2)
+        # the block ends before an update j > 0 with b_j' E_0 b_j > SHRINK_LIMIT s2_j (:meth:`_used`)
+        over = S.diagonal()[1:] > SHRINK_LIMIT * s2[1:]
+        used = int(over.argmax()) + 1 if over.any() else q
         if used < q:  # the leading block of C^-1 is the inverse of C's leading block
             Ci, M, G = Ci[:used, :used], M[:used, :used], G[:used]
         P = Ci @ M
         P = P @ Ci.T
-        P *= -1.0
-        P.flat[::used + 1] += 2.0
-        Lp, info = _potrf(P, lower=1, clean=1, overwrite_a=1)
+        np.subtract(self._two_eye[:used, :used], P, out=P)  # 2I - P
+        Lp, info = _potrf(P, lower=1, clean=0, overwrite_a=1)
         if info:
             return 0
-        H = (Lp.T @ Ci) @ G
+        H = _trmm(1.0, Lp, Ci, lower=1, trans_a=1)  # Lp' C^-1 (Lp's lower triangle only)
+        H = H @ G
         s2_out[:used] = s2[:used]
         if work is None:
-            E -= H.T @ H
-        else:
-            np.matmul(H.T, H, out=work)
-            E -= work
+            if self._T is None:
+                self._T = np.empty((self.n, self.n))
+            work = self._T
+        np.matmul(H.T, H, out=work)  # BLAS syrk (numpy's A' A), exactly symmetric
+        E -= work
         return used
 
     def _recursion(self, S, a):
