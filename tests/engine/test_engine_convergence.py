@@ -118,3 +118,37 @@ def test_merged_components_give_the_dense_product():
     units = [np.array([0, 1]), np.array([2]), np.array([4, 5]), np.array([6])]
     assert [u.tolist() for u in merge_neighbours(units, 7)] == [[0, 1, 2], [4, 5, 6]]
     assert [u.tolist() for u in merge_neighbours(units, 10**6)] == [[0, 1], [2], [4, 5], [6]]
+
+
+def test_tiled_product_is_the_dense_product():
+    # Reference: the dense F.  Units [0, 1], 2 (Gauss-Markov), [4, 5, 6] (time-varying), [8, 9]
+    # and 11 (Gauss-Markov) all fit in tiles of 4 (12 = 3 x 4), so F X is one batched product over
+    # three 4 x 4 tiles; it must equal the dense product and the per-component one.
+    from lincov.engine.dynamics import tile_size
+    from lincov.model.problem import State
+
+    states = [State(f"x[{k}]", "1") for k in range(12)]
+    F = [P.block(0, 1, [[1.0]]), P.block(1, 0, [[-2.0, -0.1]]), P.block(2, 2, [[-0.5]]),
+         P.block(4, 5, [[1.0, 0.0], [0.0, 1.0]]), P.block(6, 4, [[-1.0 - P.T, -0.2, -0.3]]),
+         P.block(8, 9, [[1.0]]), P.block(9, 8, [[-4.0]]), P.block(11, 11, [[-0.01 * P.T]])]
+    prob = P.problem("tiles", states, [], F=F, Q=[], P0=np.eye(12), sim=P.simulation(1.0, 0.5))
+    dyn = Dynamics(prob, Compiler(prob))
+    assert dyn.tile == 4
+    fv, _ = dyn.evaluate(np.zeros((0, 1)), np.array([0.3]))
+    dyn.set_stage(fv[0], None)
+    Fd = np.zeros((12, 12))
+    Fd[0, 1], Fd[1, 0], Fd[1, 1], Fd[2, 2] = 1.0, -2.0, -0.1, -0.5
+    Fd[4, 5], Fd[5, 6], Fd[6, 4], Fd[6, 5], Fd[6, 6] = 1.0, 1.0, -1.3, -0.2, -0.3
+    Fd[8, 9], Fd[9, 8], Fd[11, 11] = 1.0, -4.0, -0.003
+    X = np.random.default_rng(3).normal(size=(12, 12))
+    tiled = dyn.times_matrix(X, np.full((12, 12), np.nan))  # every row written
+    np.testing.assert_allclose(tiled, Fd @ X, rtol=1e-15, atol=1e-300)
+    np.testing.assert_allclose(dyn.dense_F(), Fd, rtol=1e-15)
+    dyn.tile = None  # the per-component product
+    np.testing.assert_allclose(dyn.times_matrix(X, np.zeros((12, 12))), tiled, rtol=1e-15, atol=1e-300)
+    # the tile rule: every unit inside one tile, m dividing n
+    assert tile_size([np.array([0, 1]), np.array([3, 4, 5])], 6) == 3
+    assert tile_size([np.array([0, 1]), np.array([2, 3, 4])], 6) is None  # 2..4 straddles two tiles of 3
+    assert tile_size([np.array([0, 1]), np.array([1, 2])], 6) == 3
+    assert tile_size([np.array([2, 3])], 7) is None
+    assert tile_size([np.array([0, 1, 2])], 8) == 4

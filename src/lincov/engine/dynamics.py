@@ -86,6 +86,28 @@ def merge_neighbours(units: list[np.ndarray], n: int) -> list[np.ndarray]:
     return out
 
 
+#: the largest tile of :func:`tile_size`
+MAX_TILE = 32
+
+
+def tile_size(units: list[np.ndarray], n: int) -> int | None:
+    """The least m (2 <= m <= MAX_TILE, m dividing n, fewer than n) such that every unit (a
+    component or a singleton with dynamics) lies inside one of the tiles ``[k m, (k + 1) m)``;
+    None when there is none.  F is then block-diagonal over n/m equal m x m tiles, and ``F @ X``
+    is one batched product (:meth:`Dynamics.times_matrix`)."""
+    if not units:
+        return None
+    for m in range(2, min(MAX_TILE, n - 1) + 1):
+        if n % m == 0 and all(int(u[0]) // m == int(u[-1]) // m for u in units):
+            return m
+    return None
+
+
+def rows_with_diag(fent: dict, where: dict) -> bool:
+    """Whether some singleton state has a diagonal F entry (kept in the diagonal vector)."""
+    return any(i == j and i not in where for (i, j) in fent)
+
+
 class Dynamics:
     """Numeric F and Q of a Problem, filled stage by stage."""
 
@@ -140,6 +162,27 @@ class Dynamics:
         self.f_tv_pos = np.asarray(f_tv_pos, dtype=int)
         self.F_tv = compiler.compile(f_tv_expr, "F") if f_tv_expr else None
 
+        # F as n/m equal diagonal tiles, when the units fit in them and the one batched product
+        # costs fewer multiply-adds than the components' products plus a call each (MERGE_FLOPS)
+        m = tile_size([np.sort(u) for u in units], n)
+        comp_flops = sum(c.size * c.size for c in multi) * n + (n * n if rows_with_diag(fent, where) else 0)
+        self.tile = None
+        if m is not None and m * n * n <= comp_flops + MERGE_FLOPS * len(comps):
+            self.tile = m
+            self.tiles = np.zeros((n // m, m, m))
+            flat = self.tiles.reshape(-1)
+
+            def tpos(i, j):
+                return (i // m) * m * m + (i % m) * m + (j % m)
+
+            tv = []
+            for (i, j), e in sorted(fent.items()):
+                if e.free_symbols:
+                    tv.append(tpos(i, j))
+                else:
+                    flat[tpos(i, j)] = float(e)
+            self.tile_tv_pos = np.asarray(tv, dtype=int)  # the order of f_tv_pos
+
         # Q as its non-zero entries (flat positions i * n + j and values), dense only on demand
         # (:attr:`Q`): an n x n Q is mostly zeros and would be one more n^2 array per run
         q_pos, q_val, q_tv_sub, q_tv_expr = [], [], [], []
@@ -173,6 +216,8 @@ class Dynamics:
         """Write one stage's time-varying values into F and Q."""
         if fvals is not None:
             self.fbuf[self.f_tv_pos] = fvals
+            if self.tile is not None:
+                self.tiles.reshape(-1)[self.tile_tv_pos] = fvals
         if qvals is not None:
             self.q_val[self.q_tv_pos] = qvals
 
@@ -192,7 +237,12 @@ class Dynamics:
         """``out = F @ X`` using the block structure (thesis 2.5.2: diagonal
         blocks cost n^2, each coupled component m^2 n).  ``out`` must be a
         buffer used only for this product (zero-initialised): rows of states
-        without dynamics are never written and stay zero."""
+        without dynamics are never written and stay zero.  With equal tiles (:func:`tile_size`)
+        it is one batched product over them (the same sums, with the tiles' exact zeros)."""
+        if self.tile is not None and out.flags.c_contiguous:
+            n, m = self.n, self.tile
+            np.matmul(self.tiles, X.reshape(n // m, m, n), out=out.reshape(n // m, m, n))
+            return out
         r = self.diag_rows
         if isinstance(r, slice):
             np.multiply(self.diag[r][:, None], X[r], out=out[r])  # no n x n temporary
