@@ -272,6 +272,7 @@ class BlockedUpdate:
         self.idx: list = [None] * K
         self.p = 0
         self._two_eye = 2.0 * np.eye(K)
+        self._lower = np.tril(np.ones((K, K)))
         self._T = None  # the (n, n) change of a block when no scratch is given (:meth:`_kalman`)
 
     def __call__(self, E: np.ndarray, idx, b: np.ndarray, alpha2: float) -> float:
@@ -383,10 +384,11 @@ class BlockedUpdate:
         M = S + S.T
         M *= 0.5
         M.flat[::q + 1] += a
-        C, info = _potrf(M, lower=1, clean=1, overwrite_a=0)
+        C, info = _potrf(M, lower=1, clean=0, overwrite_a=0)
         d = C.diagonal()
         if info or not d.min() > 0.0:
             return 0
+        C *= self._lower[:q, :q]  # C's upper triangle (M's, left by potrf) to zero
         Ci, info = _trtri(C, lower=1)
         if info:
             return 0
