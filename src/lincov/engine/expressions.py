@@ -10,7 +10,7 @@ Expressions are compiled once with ``sympy.lambdify`` (common subexpressions
 shared, ``cse=True``).  Groups with the same structure up to a renaming of
 their signals (the same sensor definition bound to different bodies) share
 one compiled function: the cache key is the expressions with their symbols
-replaced, in sorted-name order, by positional placeholders.
+replaced, in the order of a first visit, by positional placeholders.
 """
 from __future__ import annotations
 
@@ -23,12 +23,17 @@ from lincov.model.problem import T, Problem
 
 
 def _structure(e: sp.Basic, pos: dict, memo: dict):
-    """A hashable description of an expression tree, symbols by position."""
+    """A hashable description of an expression tree, symbols by position: ``pos`` maps each
+    symbol met to its number, given in the order of a first visit (SymPy's ``args`` order is
+    canonical, so equal trees up to a renaming number their symbols alike)."""
     got = memo.get(e)
     if got is not None:
         return got
     if e.is_Symbol:
-        out = ("S", pos[e])
+        k = pos.get(e)
+        if k is None:
+            k = pos[e] = len(pos)
+        out = ("S", k)
     elif e.is_Float:
         out = ("F", e._mpf_)
     elif e.is_Rational:
@@ -61,11 +66,13 @@ class Compiler:
         return None
 
     def compile(self, exprs: Sequence[sp.Basic], what: str = "expression", dtype=float) -> "Compiled":
-        exprs = [sp.sympify(e) for e in exprs]
-        free: set[sp.Symbol] = set()
-        for e in exprs:
-            free |= e.free_symbols
-        syms = sorted(free, key=str)
+        exprs = [e if isinstance(e, sp.Basic) else sp.sympify(e) for e in exprs]
+        # cache key: the tree with each symbol replaced by its number (a plain traversal, which
+        # also finds the free symbols: printing or rebuilding the expressions is slow)
+        pos: dict = {}
+        memo: dict = {}
+        text = tuple(_structure(e, pos, memo) for e in exprs)
+        syms = list(pos)  # the arguments, in the order of their numbers
         rows = []
         for s in syms:
             r = self._row(s)
@@ -75,11 +82,6 @@ class Compiler:
                     f"the formulation must list every signal it uses in Problem.signals"
                 )
             rows.append(r)
-        # cache key: the tree with each symbol replaced by its position
-        # (a plain traversal: printing or rebuilding the expressions is slow)
-        pos = {sym: k for k, sym in enumerate(syms)}
-        memo: dict = {}
-        text = tuple(_structure(e, pos, memo) for e in exprs)
         key = (text, np.dtype(dtype).str)
         fn = self._cache.get(key)
         if fn is None:
