@@ -328,10 +328,11 @@ class BlockedUpdate:
         recursion for U_j runs on k x k coefficients: with S = B' E_0 B,
         ``R[j] = e_j + sum_{i<j} c_i (R[i] S[:, j]) R[i]`` and ``s2_j = R[j] S[:, j]``.  Without
         underweighting every form's ``c_j`` is ``-1/k_j`` and that recursion is Gaussian elimination
-        of ``S + diag(alpha2)``: ``R = L^-1`` from its Cholesky factor, one LAPACK call a block.
+        of ``S + diag(alpha2)``: ``R = L^-1`` from its Cholesky factor (:meth:`_kalman`).
         G and S come from the padded rows by gathers (``G = sum_w vals[:, w] E[cols[:, w]]``), with
         no per-update Python work.  ``work``, an (n, n) scratch array, holds each block's symmetric
-        change (else two n x n temporaries a block)."""
+        change (else an array of this object's for :meth:`_kalman`, two n x n temporaries a block
+        for :meth:`_flush_span`)."""
         m = len(rows)
         if self.mask is not None:
             out = np.empty(m)
