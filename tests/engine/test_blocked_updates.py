@@ -162,3 +162,52 @@ def test_rows_with_scratch_match_sequential(form, beta):
 
 
 FORMS_SEEN = ["optimal", "reduced", "joseph", "shepperd"]
+
+
+def _joseph_extended(E, updates):
+    """The sequential Joseph form (thesis 2.3.2) in extended precision (np.longdouble), dense:
+    the reference for precise measurements meeting a large prior."""
+    E = np.asarray(E, dtype=np.longdouble)
+    n = E.shape[0]
+    s2s = []
+    for idx, b, a in updates:
+        bb = np.zeros(n, dtype=np.longdouble)
+        bb[idx] = b
+        U = E @ bb
+        s2 = bb @ U
+        w = U / (s2 + a)
+        A = np.eye(n, dtype=np.longdouble) - np.outer(w, bb)
+        E = A @ E @ A.T + a * np.outer(w, w)
+        E = (E + E.T) / 2
+        s2s.append(s2)
+    return E, np.asarray(s2s)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_kalman_block_with_precise_measurements_against_extended_precision(seed):
+    """The Kalman block (no underweighting, ``BlockedUpdate._kalman``) where rounding is amplified:
+    a prior 1e4 times the unit-scaled sensitivities meets variances of 1e-6 .. 1e-3, 120 updates
+    at one time in blocks of 40.  Reference: the sequential Joseph form in extended precision
+    (``_joseph_extended``, written here).  Measured: the float64 sequential forms are 4e-12 ..
+    1.5e-10 from it, this block 9e-11 .. 6.4e-10 (the block's change as ``T + T'`` was 2.2e-8
+    on seed 1), so 2e-9 bounds every entry relative to sqrt(E_ii E_jj), and every s2."""
+    from lincov.engine.updates import Rows
+
+    rng = np.random.default_rng(seed)
+    n, m = 30, 120
+    A = rng.standard_normal((n, n)) * np.exp(rng.uniform(-3, 3, n))[:, None]
+    E0 = 1e4 * (A @ A.T) + np.diag(np.exp(rng.uniform(-2, 2, n)))
+    E0 = 0.5 * (E0 + E0.T)
+    updates = []
+    for _ in range(m):
+        nb = int(rng.integers(1, 6))
+        idx = np.sort(rng.choice(n, nb, replace=False))
+        b = rng.standard_normal(nb) / np.sqrt(np.diagonal(E0)[idx])
+        updates.append((idx, b, float(10 ** rng.uniform(-6, -3))))
+    ref, ref_s2 = _joseph_extended(E0, updates)
+    ref, ref_s2 = ref.astype(float), ref_s2.astype(float)
+    Eb = E0.copy()
+    s2 = BlockedUpdate(n, "reduced", block=40).apply_rows(Eb, Rows.from_updates(updates, n))
+    assert _relative(Eb, ref) < 2e-9
+    assert np.max(np.abs(s2 - ref_s2) / np.abs(ref_s2)) < 2e-9
+    assert np.array_equal(Eb, Eb.T)
