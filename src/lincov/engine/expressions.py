@@ -113,3 +113,21 @@ class Compiled:
         for i, v in enumerate(vals):
             out[i] = v  # broadcasts constants
         return out
+
+
+def evaluate_group(group: Sequence[Compiled], S: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``np.stack([c(S, t) for c in group], axis=1)``, ``(size, len(group), K)``, in one call of
+    their shared function: the groups of ``group`` share ``fn`` (:meth:`Compiler.compile` gives
+    groups of one structure the same function) and take their signals as rows of (g, K) arrays.
+    The function is elementwise, so every value is the one its own call gives."""
+    first = group[0]
+    t = np.asarray(t, dtype=float)
+    K, g = t.shape[0], len(group)
+    rows = np.array([c.rows for c in group], dtype=int).reshape(g, -1)
+    args = [np.broadcast_to(t, (g, K)) if r < 0 else S[rows[:, p]] for p, r in enumerate(first.rows)]
+    with np.errstate(all="ignore"):
+        vals = first.fn(*args)
+    out = np.empty((first.size, g, K), dtype=first.dtype)
+    for i, v in enumerate(vals):
+        out[i] = v  # broadcasts constants
+    return out

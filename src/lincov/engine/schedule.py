@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lincov.engine.dynamics import _index
-from lincov.engine.expressions import Compiler
+from lincov.engine.expressions import Compiler, evaluate_group
 from lincov.engine.psd import NumericalError
 from lincov.engine.updates import Rows
 from lincov.model.problem import TIME_TOL, Problem, Schedule  # noqa: F401 - TIME_TOL: the one time tolerance
@@ -141,6 +141,17 @@ class MeasurementPlan:
             self.compiled[mi] = (_index(idx), b, c)
             self.columns[mi] = idx
         self.N = N
+        # per schedule: its measurements in processing order, and those groups of them whose
+        # sensitivity (and constraint) expressions share one compiled function, evaluated in one call
+        self.members: list[list[int]] = [[mi for mi in order if problem.measurements[mi].schedule == si]
+                                         for si in range(len(problem.schedules))]
+        self.groups: list[list[list[int]]] = []
+        for mis in self.members:
+            by_fn: dict = {}
+            for mi in mis:
+                _, b, c = self.compiled[mi]
+                by_fn.setdefault((id(b.fn), None if c is None else id(c.fn)), []).append(mi)
+            self.groups.append(list(by_fn.values()))
         #: the widest sensitivity (the padded width of :meth:`chunk_due`'s rows)
         self.width = max((c.size for c in self.columns.values()), default=0)
 
@@ -158,15 +169,19 @@ class MeasurementPlan:
             t = tb[cols]
             Ss = S[:, cols]
             on = sensor_on(t, sched.off)
-            for mi in self.order:
+            got = {}  # mi -> (its values (nnz + 1, K), its constraints' conjunction or None)
+            for group in self.groups[si]:
+                bv = evaluate_group([self.compiled[mi][1] for mi in group], Ss, t)
+                cfs = [self.compiled[mi][2] for mi in group]
+                cv = None if cfs[0] is None else np.all(evaluate_group(cfs, Ss, t), axis=0)
+                for g, mi in enumerate(group):
+                    got[mi] = (bv[:, g], None if cv is None else cv[g])
+            for mi in self.members[si]:
                 m = self.problem.measurements[mi]
-                if m.schedule != si:
-                    continue
-                idx, bf, cf = self.compiled[mi]
-                vals = bf(Ss, t)
+                vals, ok = got[mi]
                 taken = on.copy()
-                if cf is not None:
-                    taken &= np.all(cf(Ss, t), axis=0)
+                if ok is not None:
+                    taken &= ok
                 bvals = np.ascontiguousarray(vals[:-1].T)
                 a2 = np.asarray(vals[-1], dtype=float)
                 negative = taken & (a2 < 0)
@@ -194,23 +209,28 @@ class MeasurementPlan:
             return {}
         ks = np.concatenate([p[1] for p in parts])
         M, w = ks.size, self.width
+        # processing order within a boundary is the order of ``parts``: a stable sort by boundary keeps
+        # it; every part's rows are written straight to their sorted places (``dest``), so each
+        # boundary's rows are one contiguous range
+        order = np.argsort(ks, kind="stable")
+        dest = np.empty(M, dtype=np.intp)
+        dest[order] = np.arange(M)
         meas = np.empty(M, dtype=np.intp)
         cols = np.zeros((M, w), dtype=np.intp)
         vals = np.zeros((M, w))
         nnz = np.empty(M, dtype=np.intp)
-        a2 = np.concatenate([p[3] for p in parts])
-        taken = np.concatenate([p[4] for p in parts])
+        a2 = np.concatenate([p[3] for p in parts])[order]
+        taken = np.concatenate([p[4] for p in parts])[order]
+        ks = ks[order]
         r = 0
         for mi, kk, bvals, _, _ in parts:
             q, c = kk.size, self.columns[mi]
-            meas[r:r + q] = mi
-            cols[r:r + q, :c.size] = c
-            vals[r:r + q, :c.size] = bvals
-            nnz[r:r + q] = c.size
+            d = dest[r:r + q]
+            meas[d] = mi
+            cols[d, :c.size] = c
+            vals[d, :c.size] = bvals
+            nnz[d] = c.size
             r += q
-        # processing order within a boundary is the order of ``parts``: a stable sort by boundary keeps it
-        order = np.argsort(ks, kind="stable")
-        ks, meas, cols, vals, nnz, a2, taken = (x[order] for x in (ks, meas, cols, vals, nnz, a2, taken))
         bounds = np.flatnonzero(np.diff(ks)) + 1
         out: dict[int, Due] = {}
         for s0, s1 in zip(np.concatenate(([0], bounds)), np.concatenate((bounds, [M]))):
