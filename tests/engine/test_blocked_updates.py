@@ -189,8 +189,9 @@ def test_kalman_block_with_precise_measurements_against_extended_precision(seed)
     a prior 1e4 times the unit-scaled sensitivities meets variances of 1e-6 .. 1e-3, 120 updates
     at one time in blocks of 40.  Reference: the sequential Joseph form in extended precision
     (``_joseph_extended``, written here).  Measured: the float64 sequential forms are 4e-12 ..
-    1.5e-10 from it, this block 9e-11 .. 6.4e-10 (the block's change as ``T + T'`` was 2.2e-8
-    on seed 1), so 2e-9 bounds every entry relative to sqrt(E_ii E_jj), and every s2."""
+    1.5e-10 from it, this block (``-H'H``, ``H = C^-1 G``) 4e-11 .. 1.9e-10 (the change as
+    ``T + T'`` with an explicit ``M^-1`` was 2.2e-8 on seed 1), so 1e-9 bounds every entry
+    relative to sqrt(E_ii E_jj), and every s2."""
     from lincov.engine.updates import Rows
 
     rng = np.random.default_rng(seed)
@@ -208,6 +209,6 @@ def test_kalman_block_with_precise_measurements_against_extended_precision(seed)
     ref, ref_s2 = ref.astype(float), ref_s2.astype(float)
     Eb = E0.copy()
     s2 = BlockedUpdate(n, "reduced", block=40).apply_rows(Eb, Rows.from_updates(updates, n))
-    assert _relative(Eb, ref) < 2e-9
-    assert np.max(np.abs(s2 - ref_s2) / np.abs(ref_s2)) < 2e-9
+    assert _relative(Eb, ref) < 1e-9
+    assert np.max(np.abs(s2 - ref_s2) / np.abs(ref_s2)) < 1e-9
     assert np.array_equal(Eb, Eb.T)

@@ -42,7 +42,7 @@ import math
 
 import numpy as np
 from scipy.linalg import solve_triangular
-from scipy.linalg.blas import dsyr2k as _syr2k, dtrmm as _trmm
+from scipy.linalg.blas import dsyr2k as _syr2k
 from scipy.linalg.lapack import dpotrf as _potrf, dtrtri as _trtri
 
 from lincov.model.blocking import SHRINK_LIMIT, update_block_size
@@ -271,7 +271,6 @@ class BlockedUpdate:
         self.a = np.empty(K)  # alpha2_j
         self.idx: list = [None] * K
         self.p = 0
-        self._two_eye = 2.0 * np.eye(K)
         self._lower = np.tril(np.ones((K, K)))
         self._T = None  # the (n, n) change of a block when no scratch is given (:meth:`_kalman`)
 
@@ -369,18 +368,16 @@ class BlockedUpdate:
     def _kalman(self, E, G, S, a, s2_out, work=None) -> int:
         """The block without underweighting (every form's gain is then Kalman's), applied to E;
         returns how many of its updates it took (their s2 in ``s2_out``), 0 when ``M = S + D``
-        (``D = diag(alpha2)``) or ``2I - P`` below is not numerically positive definite (the
-        caller then runs :meth:`_recursion`).
+        (``D = diag(alpha2)``) is not numerically positive definite (the caller then runs
+        :meth:`_recursion`).
 
         ``M = C C' = L diag(d^2) L'`` (LAPACK potrf, C lower), ``R = L^-1 = diag(d) C^-1``
         (trtri) and ``s2_j = R[j] S[:, j]``: Gaussian elimination is the recursion of
-        :meth:`apply_rows` with ``c = -1/k``.  The change is Joseph's product of the block,
-        ``G' (Cv M Cv - 2 Cv) G`` with ``Cv = C^-T C^-1`` (SEMANTICS "Blocked updates"), here
-        as ``-H' H`` with ``H = Lp' C^-1 G`` and ``Lp Lp' = 2I - P``, ``P = C^-1 M C^-T``: the same
-        matrix (``Cv M Cv - 2 Cv = C^-T (P - 2I) C^-1``), so an error in ``C^-1`` still changes it
-        only to second order (P = I exactly in exact arithmetic, so ``2I - P`` is near I and its
-        factor exact to rounding), and ``H' H`` is one BLAS syrk (half the flops of ``T + T'``,
-        exactly symmetric)."""
+        :meth:`apply_rows` with ``c = -1/k``, and the block's change ``-G' M^-1 G`` is ``-H' H``
+        with ``H = C^-1 G``, the square-root form: no gain or ``M^-1`` is formed (Cholesky is
+        backward stable; the error is that of one triangular inverse, not of a squared one), and
+        ``H' H`` is one BLAS syrk, exactly symmetric (SEMANTICS "Blocked updates";
+        tests/engine/test_blocked_updates.py measures it against extended precision)."""
         q = len(a)
         M = S + S.T
         M *= 0.5
@@ -402,15 +399,8 @@ class BlockedUpdate:
         over = S.diagonal()[1:] > SHRINK_LIMIT * s2[1:]
         used = int(over.argmax()) + 1 if over.any() else q
         if used < q:  # the leading block of C^-1 is the inverse of C's leading block
-            Ci, M, G = Ci[:used, :used], M[:used, :used], G[:used]
-        P = Ci @ M
-        P = P @ Ci.T
-        np.subtract(self._two_eye[:used, :used], P, out=P)  # 2I - P
-        Lp, info = _potrf(P, lower=1, clean=0, overwrite_a=1)
-        if info:
-            return 0
-        H = _trmm(1.0, Lp, Ci, lower=1, trans_a=1)  # Lp' C^-1 (Lp's lower triangle only)
-        H = H @ G
+            Ci, G = Ci[:used, :used], G[:used]
+        H = Ci @ G  # C^-1 G (C^-1 lower triangular, its upper triangle exact zeros)
         s2_out[:used] = s2[:used]
         if work is None:
             if self._T is None:
