@@ -10,7 +10,10 @@ The Problem gives F and Q as lists of non-zero blocks.  Here they become:
   (neighbouring small components are merged into one dense block when that
   is cheaper than separate products: :func:`merge_neighbours`).
   ``F @ E`` is then ``diag * E`` plus one small product per component, with
-  no dense n^3 work when F is block-diagonal.
+  no dense n^3 work when F is block-diagonal.  When every component fits in
+  one of n/m equal diagonal tiles (:func:`tile_size`; a constellation's
+  satellites, one tile each) and that costs fewer multiply-adds, F is also
+  kept as a stack of m x m tiles and ``F @ E`` is one batched product.
 * Q as a dense (n, n) array (it is only ever added, O(n^2)).
 
 Constant entries are written once; time-varying entries (those depending on
