@@ -10,7 +10,7 @@ Expressions are compiled once with ``sympy.lambdify`` (common subexpressions
 shared, ``cse=True``).  Groups with the same structure up to a renaming of
 their signals (the same sensor definition bound to different bodies) share
 one compiled function: the cache key is the expressions with their symbols
-replaced, in sorted-name order, by positional placeholders.
+replaced, in the order of a first visit, by positional placeholders.
 """
 from __future__ import annotations
 
@@ -23,12 +23,17 @@ from lincov.model.problem import T, Problem
 
 
 def _structure(e: sp.Basic, pos: dict, memo: dict):
-    """A hashable description of an expression tree, symbols by position."""
+    """A hashable description of an expression tree, symbols by position: ``pos`` maps each
+    symbol met to its number, given in the order of a first visit (SymPy's ``args`` order is
+    canonical, so equal trees up to a renaming number their symbols alike)."""
     got = memo.get(e)
     if got is not None:
         return got
     if e.is_Symbol:
-        out = ("S", pos[e])
+        k = pos.get(e)
+        if k is None:
+            k = pos[e] = len(pos)
+        out = ("S", k)
     elif e.is_Float:
         out = ("F", e._mpf_)
     elif e.is_Rational:
@@ -61,11 +66,13 @@ class Compiler:
         return None
 
     def compile(self, exprs: Sequence[sp.Basic], what: str = "expression", dtype=float) -> "Compiled":
-        exprs = [sp.sympify(e) for e in exprs]
-        free: set[sp.Symbol] = set()
-        for e in exprs:
-            free |= e.free_symbols
-        syms = sorted(free, key=str)
+        exprs = [e if isinstance(e, sp.Basic) else sp.sympify(e) for e in exprs]
+        # cache key: the tree with each symbol replaced by its number (a plain traversal, which
+        # also finds the free symbols: printing or rebuilding the expressions is slow)
+        pos: dict = {}
+        memo: dict = {}
+        text = tuple(_structure(e, pos, memo) for e in exprs)
+        syms = list(pos)  # the arguments, in the order of their numbers
         rows = []
         for s in syms:
             r = self._row(s)
@@ -75,11 +82,6 @@ class Compiler:
                     f"the formulation must list every signal it uses in Problem.signals"
                 )
             rows.append(r)
-        # cache key: the tree with each symbol replaced by its position
-        # (a plain traversal: printing or rebuilding the expressions is slow)
-        pos = {sym: k for k, sym in enumerate(syms)}
-        memo: dict = {}
-        text = tuple(_structure(e, pos, memo) for e in exprs)
         key = (text, np.dtype(dtype).str)
         fn = self._cache.get(key)
         if fn is None:
@@ -111,3 +113,21 @@ class Compiled:
         for i, v in enumerate(vals):
             out[i] = v  # broadcasts constants
         return out
+
+
+def evaluate_group(group: Sequence[Compiled], S: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``np.stack([c(S, t) for c in group], axis=1)``, ``(size, len(group), K)``, in one call of
+    their shared function: the groups of ``group`` share ``fn`` (:meth:`Compiler.compile` gives
+    groups of one structure the same function) and take their signals as rows of (g, K) arrays.
+    The function is elementwise, so every value is the one its own call gives."""
+    first = group[0]
+    t = np.asarray(t, dtype=float)
+    K, g = t.shape[0], len(group)
+    rows = np.array([c.rows for c in group], dtype=int).reshape(g, -1)
+    args = [np.broadcast_to(t, (g, K)) if r < 0 else S[rows[:, p]] for p, r in enumerate(first.rows)]
+    with np.errstate(all="ignore"):
+        vals = first.fn(*args)
+    out = np.empty((first.size, g, K), dtype=first.dtype)
+    for i, v in enumerate(vals):
+        out[i] = v  # broadcasts constants
+    return out
