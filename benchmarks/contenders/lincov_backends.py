@@ -55,9 +55,11 @@ def run(problem, backend: str):
 
 
 def c_breakdown(problem) -> dict | None:
-    """Where one ``lincov c`` run spends its time: generating the source,
-    finding (or building) the cached program, running it, reading its results.
-    None when lincov.codegen does not expose those steps."""
+    """Where one ``lincov c`` run spends its time: generating the source (as
+    ``lincov.run`` does: through the generated-source cache when lincov.codegen
+    has one, so a warm run's "generate" is that lookup), finding (or building)
+    the cached program, running it, reading its results.  None when
+    lincov.codegen does not expose those steps."""
     try:
         import tempfile
         from pathlib import Path
@@ -68,8 +70,9 @@ def c_breakdown(problem) -> dict | None:
         return None
     if not all(hasattr(cg, f) for f in ("generate", "compile_cached", "run_program")):
         return None
+    generate = getattr(cg, "generate_cached", cg.generate)
     t0 = time.perf_counter()
-    files = cg.generate(problem, "c")
+    files = generate(problem, "c")
     t1 = time.perf_counter()
     where = cg.compile_cached(files)
     t2 = time.perf_counter()

@@ -214,15 +214,11 @@ def test_printers_keep_the_tree_and_count_ada_indices_from_one():
     assert cp.stmt(st.Assign(a, st.Bin("+", a, st.Bin("+", b, c))), 0) == ["a = a + (b + c);"]
 
 
-def test_rk4_step_against_numpy():
-    """One step of the tree with f(X) = F(t) X + X F(t)' + Q (a time-varying F) against
-    the classical RK4 formulas written with NumPy (thesis figure 4-23)."""
-    rng = np.random.default_rng(3)
-    n = 5
-    F0, F1 = rng.normal(size=(n, n)), rng.normal(size=(n, n)) * 0.1
-    Q = np.diag(rng.uniform(0.1, 1.0, size=n))
-    G = rng.normal(size=(n, n))
-    E0 = G @ G.T
+def _rk4_case(F0, F1, Q, E0, t0, t1, active=None, inactive_read=False):
+    """One step of the rk4 tree with f(X) = F(t) X + X F(t)' + Q, lyapunov(X) leaving
+    FX = F X + Q/2 and FXT = FX' as the printed programs do; the reference: the classical
+    RK4 formulas written with NumPy on whole matrices (thesis figure 4-23)."""
+    n = E0.shape[0]
 
     def Fat(t):
         return F0 + t * F1
@@ -230,7 +226,6 @@ def test_rk4_step_against_numpy():
     def f(t, X):
         return Fat(t) @ X + X @ Fat(t).T + Q
 
-    t0, t1 = 0.3, 0.45
     dt = t1 - t0
     k1 = f(t0, E0)
     k2 = f(t0 + dt / 2, E0 + dt / 2 * k1)
@@ -238,15 +233,68 @@ def test_rk4_step_against_numpy():
     k4 = f(t1, E0 + dt * k3)
     ref = E0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     state = {"t": t0}
-
-    def lyapunov(X, out):
-        out[...] = f(state["t"], X)
-
-    env = {"N": n, "E": E0.copy(), "K": np.zeros((n, n)), "Kacc": np.zeros((n, n)), "X": np.zeros((n, n)),
-           "lyapunov": lyapunov, "nominal_at": lambda t, stage, a, b: None,
+    env = {"N": n, "E": E0.copy(), "FX": np.zeros((n, n)), "FXT": np.zeros((n, n)), "Kacc": np.zeros((n, n)),
+           "X": np.zeros((n, n)), "nominal_at": lambda t, stage, a, b: None,
            "dynamics_at": lambda t: state.__setitem__("t", t)}
-    Machine(env).call(rk4_propagate(), t0=t0, t1=t1)
+
+    def lyapunov(X):
+        env["FX"][...] = Fat(state["t"]) @ X + Q / 2
+        env["FXT"][...] = env["FX"].T
+
+    env["lyapunov"] = lyapunov
+    Machine(env).call(rk4_propagate(active, n, inactive_read), t0=t0, t1=t1)
     np.testing.assert_allclose(env["E"], ref, rtol=1e-12, atol=1e-12)
+    assert np.array_equal(env["E"], env["E"].T)  # every entry one sum FX[i][j] + FX[j][i]: exactly symmetric
+
+
+def test_rk4_step_against_numpy():
+    """The whole matrix (no static states), with a time-varying F."""
+    rng = np.random.default_rng(3)
+    n = 5
+    F0, F1 = rng.normal(size=(n, n)), rng.normal(size=(n, n)) * 0.1
+    Q = np.diag(rng.uniform(0.1, 1.0, size=n))
+    G = rng.normal(size=(n, n))
+    _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45)
+
+
+def test_rk4_step_visits_only_the_active_states():
+    """States 2, 5 and 6 have no row in F or Q (as B2's beacons): the step visits the rows of
+    the others and, in rows 2, 5, 6, their columns; F reads the column of state 5 (a random
+    constant driving state 4), so X = E is copied on the inactive block first.  The Q has an
+    off-diagonal entry (split in halves at (i, j) and (j, i)).  Reference: the whole-matrix
+    NumPy RK4 (the entries among 2, 5, 6 must come out unchanged)."""
+    from lincov.codegen.sparsity import active_runs, inactive_runs
+
+    rng = np.random.default_rng(8)
+    n = 7
+    act = [0, 1, 3, 4]
+    F0, F1 = np.zeros((n, n)), np.zeros((n, n))
+    F0[np.ix_(act, act)] = rng.normal(size=(4, 4))
+    F1[np.ix_(act, act)] = rng.normal(size=(4, 4)) * 0.1
+    F0[4, 5] = 1.0
+    Q = np.zeros((n, n))
+    Q[1, 1], Q[3, 3], Q[1, 3] = 0.5, 0.2, 0.1
+    Q[3, 1] = Q[1, 3]
+    G = rng.normal(size=(n, n))
+    runs = ((0, 2), (3, 5))
+    assert inactive_runs(n, runs) == ((2, 3), (5, 7))
+    E0 = G @ G.T
+    _rk4_case(F0, F1, Q, E0, 0.3, 0.45, runs, inactive_read=True)
+
+
+def test_active_runs_of_F_and_Q_rows():
+    """active_runs: the rows of F's product and the rows and columns of Q's entries, as runs."""
+    from lincov.codegen.model import Entry, ProductRow
+    from lincov.codegen.sparsity import active_runs
+
+    class PB:
+        rows = (ProductRow(0, (1,)), ProductRow(1, (0, 5)))
+
+    class QB:
+        entries = (Entry(3, 4, None),)
+
+    assert active_runs(7, (PB(),), (QB(),)) == ((0, 2), (3, 5))
+    assert active_runs(3, (), ()) == ()
 
 
 @pytest.mark.parametrize("dt", [0.05, 40.0])  # no scaling, and scaling with doublings

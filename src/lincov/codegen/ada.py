@@ -32,7 +32,7 @@ from lincov.codegen.ada_runtime import FILES as RUNTIME_FILES, SPEC as RUNTIME_S
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.routines import block_diagonal, rk4_propagate, scalar_update, stm_propagate
-from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
+from lincov.codegen.sparsity import DiagonalRun, active_runs, component_tables, inactive_read, product_steps, q_steps
 from lincov.codegen.statements import AdaPrinter
 
 INDENT = "   "  # GNAT style: three spaces
@@ -352,6 +352,46 @@ class _Emitter(CseBlocks):
         return _declare_block(decls, body, indent)
 
 
+def _lyapunov_lines(m, active) -> list[str]:
+    """``Lyapunov (Xm)``: FX = F Xm + Q/2 (half of each Q entry at (i, j) and (j, i)) and
+    FXT = FX' on the columns of the ``active`` runs, so that f(Xm) = F Xm + Xm F' + Q = FX + FXT
+    for symmetric Xm, an exactly symmetric sum (routines.rk4_propagate; the C printer's
+    lyapunov, the same arithmetic)."""
+    I1, I2, I3, I4 = (INDENT * k for k in range(1, 5))
+    written = {r.row for pb in m.F_product for r in pb.rows}
+    zero = [i for a, b in active for i in range(a, b) if i not in written]
+    spans = ", ".join(f"{a + 1}..{b}" for a, b in active) or "none"
+    out = [
+        f"{I1}--  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',",
+        f"{I1}--  so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and",
+        f"{I1}--  FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states",
+        f"{I1}--  (rows of F or Q not all zero: {spans}): FXT is written on their columns only, zero elsewhere",
+        f"{I1}FX{', FXT' if active else ''} : Matrix_N := Zero_N;",
+        f"{I1}procedure Lyapunov (Xm : Matrix_N) is",
+        f"{I1}begin",
+        f"{I2}Mul_F (Xm, FX);",
+    ]
+    for i in zero:  # a row of Q but not of F: Mul_F leaves it alone
+        out += [f"{I2}for J in 1 .. N loop  --  {ada_comment(m.state_names[i])}: no row in F",
+                f"{I3}FX ({i + 1}, J) := 0.0;", f"{I2}end loop;"]
+    for blk in m.Q_blocks:
+        out.append(f"{I2}--  {_range_label(blk, 'Q')}")
+        for en in q_steps(blk.entries):
+            if isinstance(en, DiagonalRun):
+                out += [f"{I2}for I in {en.first + 1} .. {en.stop} loop",
+                        f"{I3}FX (I, I) := FX (I, I) + 0.5 * Q (I, I);", f"{I2}end loop;"]
+                continue
+            r, c = en.row + 1, en.col + 1
+            out.append(f"{I2}FX ({r}, {c}) := FX ({r}, {c}) + 0.5 * Q ({r}, {c});")
+            if r != c:
+                out.append(f"{I2}FX ({c}, {r}) := FX ({c}, {r}) + 0.5 * Q ({r}, {c});")
+    for a, b in active:
+        out += [f"{I2}for J in {a + 1} .. {b} loop  --  FXT = FX' on these columns",
+                f"{I3}for I in 1 .. N loop", f"{I4}FXT (I, J) := FX (J, I);", f"{I3}end loop;", f"{I2}end loop;"]
+    out.append(f"{I1}end Lyapunov;")
+    return out
+
+
 def _range_label(blk: MatrixBlock, which: str) -> str:
     m, k = blk.shape
     return f"{which}({blk.row0 + 1}..{blk.row0 + m}, {blk.col0 + 1}..{blk.col0 + k}): {ada_comment(blk.label)}"
@@ -361,7 +401,7 @@ def _range_label(blk: MatrixBlock, which: str) -> str:
 _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*", RUNTIME_SPEC)) | frozenset(
     w.lower() for w in """N N_Group Matrix_N Zero_N State_Name State_Units State_Consider Group_Name Group_First
     Group_Last State_Group Time_Tol E F Q Nominal_Init Nominal_At Dynamics_Init Dynamics_At Mul_F Add_Q Tile
-    Symmetric_Sum Mirror FX Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
+    Mirror FX FXT Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
     F0s Fms Q0s Qms Q1s Om Am Sg Qd X1 X2 P2 P4 P5 Bd_Mul Bd_Mul_Bd Bd_Norm
     Wh Consider_Index Lower_Stale Update N_Meas_Records Log_Measurement No_Index No_B Sched_Next
     Measurements_At R_Of V_Of A_Of S_Of Meas_Name Meas_Source Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
@@ -776,7 +816,8 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     if m.integrator != "rk4":
         del L[mul_start:]
 
-    # ---- Q added through its non-zero entries only
+    # ---- Q added through its non-zero entries only (stm: the step's Q0, Qm, Q1)
+    q_start = len(L)
     has_Q = any(blk.entries for blk in m.Q_blocks)
     add(f"{I1}--  Out_M += Q through the non-zero entries of Q only (symmetric: upper entries added twice)")
     add(f"{I1}procedure Add_Q (Out_M : in out Matrix_N) is")
@@ -799,6 +840,8 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     L.extend(q_lines or [f"{I2}null;  --  Q = 0"])
     add(f"{I1}end Add_Q;")
     add("")
+    if m.integrator == "rk4":
+        del L[q_start:]
 
     def tiled(name: str, params: str, comment: str, inner: list[str], diag: bool) -> None:
         lo = "I" if diag else "I + 1"
@@ -821,37 +864,24 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I1}end {name};")
         add("")
 
-    add(f"{I1}Tile : constant := 32;  --  tiles of 32 x 32 keep the transposed reads in cache")
-    sum_start = len(L)
-    tiled("Symmetric_Sum", "A : Matrix_N; Out_M : out Matrix_N", "Out_M = A + A', by tiles; Out_M is exactly symmetric",
-          ["Out_M (I, J) := A (I, J) + A (J, I);", "Out_M (J, I) := Out_M (I, J);"], True)
-    if m.integrator != "rk4":
-        del L[sum_start:]
     need_mirror = m.integrator == "stm" or bool(m.measurements)
     if need_mirror:
+        add(f"{I1}Tile : constant := 32;  --  tiles of 32 x 32 keep the transposed reads in cache")
         tiled("Mirror", "A : in out Matrix_N", "A (J, I) := A (I, J) for J > I, by tiles: the lower triangle mirrors the upper one",
               ["A (J, I) := A (I, J);"], False)
 
-    lyap_start = len(L)
-    add(f"{I1}--  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X:")
-    add(f"{I1}--  X F' = (F X)', so one block-structured product F X per derivative")
-    add(f"{I1}FX : Matrix_N := Zero_N;")
-    add(f"{I1}procedure Lyapunov (Xm : Matrix_N; Out_M : out Matrix_N) is")
-    add(f"{I1}begin")
-    add(f"{I2}Mul_F (Xm, FX);")
-    add(f"{I2}Symmetric_Sum (FX, Out_M);")
-    add(f"{I2}Add_Q (Out_M);")
-    add(f"{I1}end Lyapunov;")
-    add("")
-    if m.integrator != "rk4":
-        del L[lyap_start:]
+    if m.integrator == "rk4":
+        active = active_runs(n, m.F_product, m.Q_blocks)
+        L.extend(_lyapunov_lines(m, active))
+        add("")
 
     # ---- propagation
     add(f"{I1}--  ---- covariance propagation over one step (SEMANTICS.md); every step below is")
     add(f"{I1}--  elementwise on symmetric matrices, so E stays exactly symmetric")
     if m.integrator == "rk4":
-        add(f"{I1}K, Kacc, X : Matrix_N := Zero_N;")
-        L.extend(_STATEMENTS.function(rk4_propagate()))
+        if active:  # (F = 0 and Q = 0: E never changes)
+            add(f"{I1}Kacc, X : Matrix_N := Zero_N;")
+        L.extend(_STATEMENTS.function(rk4_propagate(active, n, inactive_read(m, active))))
     else:
         Fn = "F" if any(blk.entries for blk in m.F_blocks) else "Zero_N"
         comps = m.F_components

@@ -23,7 +23,7 @@ from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment
 from lincov.codegen.routines import block_diagonal, rk4_propagate, scalar_update, stm_propagate, update_arrays
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
-from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
+from lincov.codegen.sparsity import DiagonalRun, active_runs, component_tables, inactive_read, product_steps, q_steps
 
 INDENT = "    "
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -186,7 +186,11 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add = L.append
     kinds = {p.kind for p in m.platforms}
     need_rotation = "fixed" in kinds or any(p.kind == "tabulated" and p.frame == "body_fixed" for p in m.platforms)
-    need_gravity = any(p.body >= 0 for p in m.platforms)
+    s_used = _specific_force_used(m)  # S = a - g(r) is computed for these platforms only
+    # the bodies some code reads: orbits, rotations and the gravity of a used S
+    body_read = sorted({p.body for k, p in enumerate(m.platforms) if p.body >= 0 and (
+        p.kind in ("orbiter", "fixed") or (p.kind == "tabulated" and p.frame == "body_fixed") or k in s_used)})
+    need_gravity = any(p.body >= 0 and (p.kind == "orbiter" or k in s_used) for k, p in enumerate(m.platforms))
     need_table = "tabulated" in kinds
     need_orbit = "orbiter" in kinds
     need_hermite = need_table or need_orbit
@@ -238,7 +242,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
     # ---- bodies and platforms
     add("/* ---- celestial bodies (thesis 2.1.1: single body at the inertial origin) ---- */")
     add("typedef struct { double mu, radius, w[3], j2; int j2_on; double pole[3]; } body_t;")
-    for b in (m.bodies[k] for k in sorted({p.body for p in m.platforms if p.body >= 0})):  # only referenced ones
+    for b in (m.bodies[k] for k in body_read):  # only referenced ones
         pole = [float(c) for c in body_pole(b.rotation)]
         j2_on = 1 if (b.gravity == "j2" and b.j2 != 0.0) else 0
         add(
@@ -258,8 +262,9 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add(_TABLE.strip("\n"))
     add("")
     add("/* ---- nominal signals: inertial r, v, a and specific force S = a - g(r) of every platform ---- */")
-    for p in m.platforms:
-        add(f"static double {p.name}_r[3], {p.name}_v[3], {p.name}_a[3], {p.name}_S[3]; /* {c_comment(p.kind)} */")
+    for k, p in enumerate(m.platforms):
+        s_decl = f", {p.name}_S[3]" if k in s_used or p.kind == "orbiter" else ""
+        add(f"static double {p.name}_r[3], {p.name}_v[3], {p.name}_a[3]{s_decl}; /* {c_comment(p.kind)} */")
     for p in m.platforms:
         if p.kind == "orbiter":
             add(f"static orbit_t orbit_{p.name};")
@@ -300,7 +305,12 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add("{")
     used = set()
     body_lines = []
-    for p in m.platforms:
+    rotated = sorted({p.body for p in m.platforms if p.kind == "fixed"})  # one R(t) per body, shared
+    for bi in rotated:
+        add(f"{INDENT}double R_{m.bodies[bi].name}[3][3]; /* body-fixed -> inertial of {c_comment(m.bodies[bi].name)} at t */")
+    for bi in rotated:
+        body_lines.append(f"{INDENT}body_to_inertial(&body_{m.bodies[bi].name}, t, R_{m.bodies[bi].name});")
+    for k, p in enumerate(m.platforms):
         nm = p.name
         if p.kind == "orbiter":
             body_lines.append(f"{INDENT}orbit_at(&orbit_{nm}, stage, t0, t1, t, {nm}_r, {nm}_v, {nm}_a, {nm}_S);")
@@ -330,14 +340,12 @@ def print_program(model: CodeModel, version: str = "") -> str:
         elif p.kind == "fixed":
             used.add("t")
             body_lines.append(f"{INDENT}/* {c_comment(nm)}: fixed on {c_comment(m.bodies[p.body].name)}: r = R(t) r_b, v = w x r, a = w x v */")
-            body_lines.append(f"{INDENT}{{")
-            body_lines.append(f"{INDENT}{INDENT}double R[3][3];")
-            body_lines.append(f"{INDENT}{INDENT}body_to_inertial({body_ref(p)}, t, R);")
-            body_lines.append(f"{INDENT}{INDENT}rotate(R, {nm}_rb, {nm}_r);")
-            body_lines.append(f"{INDENT}{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_r, {nm}_v);")
-            body_lines.append(f"{INDENT}{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_v, {nm}_a);")
-            body_lines.append(f"{INDENT}}}")
-        if p.kind != "orbiter":
+            body_lines.append(f"{INDENT}rotate(R_{m.bodies[p.body].name}, {nm}_rb, {nm}_r);")
+            body_lines.append(f"{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_r, {nm}_v);")
+            body_lines.append(f"{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_v, {nm}_a);")
+        if p.kind != "orbiter" and k not in s_used:
+            body_lines.append(f"{INDENT}/* {c_comment(nm)}: its specific force S is not used */")
+        elif p.kind != "orbiter":
             # S = a - g(r)
             if p.body >= 0:
                 body_lines.append(f"{INDENT}{{")
@@ -418,7 +426,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
     if m.integrator != "rk4":
         del L[mul_start:]
 
-    # ---- Q added through its non-zero entries only
+    # ---- Q added through its non-zero entries only (stm: the step's Q0, Qm, Q1)
+    q_start = len(L)
     add("/* out += Q through the non-zero entries of Q only (symmetric: upper entries added twice) */")
     add("static void add_Q(double (*out)[N])")
     add("{")
@@ -442,22 +451,9 @@ def print_program(model: CodeModel, version: str = "") -> str:
     L.extend(q_lines)
     add("}")
     add("")
+    if m.integrator == "rk4":
+        del L[q_start:]
     add("#define TILE 32")
-    sum_start = len(L)
-    add("/* out = A + A', by 32 x 32 tiles so that the transposed reads stay in cache;")
-    add(" * out is exactly symmetric */")
-    add("static void symmetric_sum(double (*A)[N], double (*out)[N])")
-    add("{")
-    add(f"{INDENT}int ib, jb, i, j;")
-    add(f"{INDENT}for (ib = 0; ib < N; ib += TILE)")
-    add(f"{INDENT}{INDENT}for (jb = ib; jb < N; jb += TILE) {{")
-    add(f"{INDENT}{INDENT}{INDENT}const int ie = ib + TILE < N ? ib + TILE : N, je = jb + TILE < N ? jb + TILE : N;")
-    add(f"{INDENT}{INDENT}{INDENT}for (i = ib; i < ie; ++i)")
-    add(f"{INDENT}{INDENT}{INDENT}{INDENT}for (j = (jb > i ? jb : i); j < je; ++j) out[i][j] = out[j][i] = A[i][j] + A[j][i];")
-    add(f"{INDENT}{INDENT}}}")
-    add("}")
-    if m.integrator != "rk4":
-        del L[sum_start:]
     if m.integrator == "stm" or m.measurements:
         add("/* A[j][i] = A[i][j] for j > i, by tiles: the lower triangle mirrors the upper one */")
         add("static void mirror(double (*A)[N])")
@@ -471,26 +467,18 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add(f"{INDENT}{INDENT}}}")
         add("}")
     add("")
-    lyap_start = len(L)
-    add("/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X:")
-    add(" * X F' = (F X)', so one block-structured product F X per derivative */")
-    add("static double FX[N][N];")
-    add("static void lyapunov(double (*A)[N], double (*out)[N])")
-    add("{")
-    add(f"{INDENT}mul_F(A, FX);")
-    add(f"{INDENT}symmetric_sum(FX, out);")
-    add(f"{INDENT}add_Q(out);")
-    add("}")
-    add("")
-    if m.integrator != "rk4":
-        del L[lyap_start:]
+    if m.integrator == "rk4":
+        active = active_runs(n, m.F_product, m.Q_blocks)
+        L.extend(_lyapunov_lines(m, active))
+        add("")
 
     # ---- propagation
     add("/* ---- covariance propagation over one step (SEMANTICS.md); every step below is")
     add(" * elementwise on symmetric matrices, so E stays exactly symmetric ---- */")
     if m.integrator == "rk4":
-        add("static double K[N][N], Kacc[N][N], X[N][N];")
-        L.extend(_STATEMENTS.function(rk4_propagate()))
+        if active:  # (F = 0 and Q = 0: E never changes)
+            add("static double Kacc[N][N], X[N][N];")
+        L.extend(_STATEMENTS.function(rk4_propagate(active, n, inactive_read(m, active))))
     else:
         comps = m.F_components
         comp_of, first, members = component_tables(n, comps)
@@ -527,7 +515,9 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add("static uint64_t n_meas_records;")
         add("static void log_measurement(double t, int meas, int taken, double residual_sigma)")
         add("{")
-        add(f"{INDENT}put_u8('M'); put_f64(t); put_u32((uint32_t)meas); put_u8((unsigned)taken); put_f64(residual_sigma);")
+        add(f"{INDENT}unsigned char r[22]; /* 'M', f64 t, u32 measurement, u8 taken, f64 residual sigma */")
+        add(f"{INDENT}r[0] = 'M'; le_f64(r + 1, t); le_u32(r + 9, (uint32_t)meas); r[13] = (unsigned char)taken; le_f64(r + 14, residual_sigma);")
+        add(f"{INDENT}put_bytes(r, sizeof r);")
         add(f"{INDENT}++n_meas_records;")
         add("}")
         add("")
@@ -821,6 +811,84 @@ def print_program(model: CodeModel, version: str = "") -> str:
 
 #: C spelling of the pointer table of each quantity of the platforms' nominal signals
 _SIGNAL_TABLE = {"r": "r_of", "v": "v_of", "a": "a_of", "S": "S_of"}
+
+
+def _specific_force_used(m: CodeModel) -> set[int]:
+    """The platforms whose specific force S = a - g(r) some expression reads: an
+    S signal in F or Q, or (any platform) an S slot of a measurement form."""
+    if any("S" in q for f in m.forms for q in f.slot_quantities()):
+        return set(range(len(m.platforms)))
+    used = set()
+    for blk in (*m.F_blocks, *m.Q_blocks):
+        for en in blk.entries:
+            for sym in getattr(en.expr, "free_symbols", ()):
+                ref = m.signals.get(sym)
+                if ref is not None and ref.quantity == "S":
+                    used.add(ref.platform)
+    return used
+
+
+def _transpose_lines(n: int, first: int, stop: int) -> list[str]:
+    """FXT[i][j] = FX[j][i] for first <= j < stop and every i: by 4 x 4 tiles through a
+    local (the compiler turns a tile into vector loads, shuffles and stores), the edges
+    entry by entry; every bound a constant."""
+    j4, n4 = first + (stop - first) // 4 * 4, n // 4 * 4
+    out = [f"{INDENT}/* FXT = FX' on the columns {first}..{stop - 1}, by 4 x 4 tiles */"]
+    if j4 > first and n4 > 0:
+        out += [f"{INDENT}for (jb = {first}; jb < {j4}; jb += 4)",
+                f"{INDENT}{INDENT}for (ib = 0; ib < {n4}; ib += 4) {{",
+                f"{INDENT}{INDENT}{INDENT}double t[4][4];",
+                f"{INDENT}{INDENT}{INDENT}for (a = 0; a < 4; ++a)",
+                f"{INDENT}{INDENT}{INDENT}{INDENT}for (b = 0; b < 4; ++b) t[a][b] = FX[jb + a][ib + b];",
+                f"{INDENT}{INDENT}{INDENT}for (b = 0; b < 4; ++b)",
+                f"{INDENT}{INDENT}{INDENT}{INDENT}for (a = 0; a < 4; ++a) FXT[ib + b][jb + a] = t[a][b];",
+                f"{INDENT}{INDENT}}}"]
+    if j4 > first and n4 < n:
+        out.append(f"{INDENT}for (i = {n4}; i < N; ++i) for (j = {first}; j < {j4}; ++j) FXT[i][j] = FX[j][i];")
+    if j4 < stop:
+        out.append(f"{INDENT}for (j = {j4}; j < {stop}; ++j) for (i = 0; i < N; ++i) FXT[i][j] = FX[j][i];")
+    return out
+
+
+def _lyapunov_lines(m: CodeModel, active) -> list[str]:
+    """``lyapunov(A)``: FX = F A + Q/2 (half of each Q entry at (i, j) and (j, i)) and
+    FXT = FX' on the columns of the ``active`` runs, so that f(A) = F A + A F' + Q = FX + FXT
+    for symmetric A, an exactly symmetric sum (routines.rk4_propagate)."""
+    written = {r.row for pb in m.F_product for r in pb.rows}
+    zero = [i for a, b in active for i in range(a, b) if i not in written]
+    out = [
+        "/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',",
+        " * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and",
+        " * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states",
+        f" * (rows of F or Q not all zero: {', '.join(f'{a}..{b - 1}' for a, b in active) or 'none'}): FXT is",
+        " * written on their columns only, zero elsewhere */",
+        "static double FX[N][N], FXT[N][N];" if active else "static double FX[N][N];",
+    ]
+    out += ["static void lyapunov(double (*A)[N])", "{"]
+    body = []
+    for i in zero:  # a row of Q but not of F: mul_F leaves it alone
+        body.append(f"{INDENT}for (j = 0; j < N; ++j) FX[{i}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+    for blk in m.Q_blocks:
+        body.append(f"{INDENT}/* {_range_label(blk, 'Q')} */")
+        for en in q_steps(blk.entries):
+            if isinstance(en, DiagonalRun):
+                body.append(f"{INDENT}for (i = {en.first}; i < {en.stop}; ++i) FX[i][i] += 0.5 * Q[i][i];")
+            elif en.row == en.col:
+                body.append(f"{INDENT}FX[{en.row}][{en.row}] += 0.5 * Q[{en.row}][{en.row}];")
+            else:
+                body.append(f"{INDENT}FX[{en.row}][{en.col}] += 0.5 * Q[{en.row}][{en.col}]; "
+                            f"FX[{en.col}][{en.row}] += 0.5 * Q[{en.row}][{en.col}];")
+    for a, b in active:
+        body.extend(_transpose_lines(m.n, a, b))
+    text = "\n".join(body)
+    code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)  # without the comments: which loop variables are used
+    ints = [v for v in ("i", "j", "ib", "jb", "a", "b") if re.search(rf"\b{v}\b", code)]
+    if ints:
+        out.append(f"{INDENT}int {', '.join(ints)};")
+    out.append(f"{INDENT}mul_F(A, FX);")
+    out.extend(body)
+    out.append("}")
+    return out
 
 
 def _int_table(name: str, rows: list[list[int]]) -> str:

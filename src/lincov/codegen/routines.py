@@ -11,6 +11,7 @@
 """
 from __future__ import annotations
 
+from lincov.codegen.sparsity import inactive_runs
 from lincov.codegen.statements import (
     Assign,
     Bin,
@@ -176,40 +177,68 @@ def scalar_update(form: str, beta: float, consider: tuple[int, ...]) -> Function
          "U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)"))
 
 
-def rk4_propagate() -> Function:
+def rk4_propagate(active=None, n: int | None = None, inactive_read: bool = False) -> Function:
     """``propagate(t0, t1)`` for ``rk4``: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1),
     k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3), E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4)
-    (thesis figure 4-23), f(X) = F X + X F' + Q by ``lyapunov``; F and Q at t0 are current on
-    entry, the nominal states, F and Q at t1 on exit.  Elementwise on symmetric matrices, so E
-    stays exactly symmetric."""
-    t0, t1, dt, h, tm = Var("t0"), Var("t1"), Var("dt"), Var("h"), Var("tm")
+    (thesis figure 4-23), f(X) = F X + X F' + Q = FX + FXT, where ``lyapunov(X)`` leaves
+    FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and FXT = FX'; F and Q at
+    t0 are current on entry, the nominal states, F and Q at t1 on exit.  Each derivative entry
+    is one sum FX[i][j] + FX[j][i], the same for (i, j) and (j, i): E stays exactly symmetric.
+
+    ``active``: the runs ``(first, stop)`` of the states whose rows of F or Q are not all zero
+    (:func:`lincov.codegen.sparsity.active_runs`; ``n`` the number of states).  f is zero on
+    the entries (i, j) with neither i nor j active, where X stays E and E does not change, so
+    the step visits only the rows of the active states and, in the other rows, their columns.
+    None: every state (the whole matrix).  ``inactive_read``: F has a non-zero column of an
+    inactive state (F X reads those rows of X), so X = E is first copied where neither is active."""
+    t0, t1, dt, h, tm, k = Var("t0"), Var("t1"), Var("dt"), Var("h"), Var("tm"), Var("k")
 
     def m(a):
         return Ref(a, (ix(I), ix(J)))
 
-    def each(*stmts) -> For:
-        return For(I, ix(0), N, (For(J, ix(0), N, stmts),))
+    if active is None:
+        loops = [((ix(0), N), ((ix(0), N),))]
+    else:
+        runs = tuple(active)
+        rows = sorted([(r, True) for r in runs] + [(r, False) for r in inactive_runs(n, runs)])
+        loops = [((ix(a), ix(b)), ((ix(0), N),) if on else tuple((ix(c), ix(d)) for c, d in runs))
+                 for (a, b), on in rows if on or runs]
 
+    copy = ()
+    if active is not None and inactive_read:
+        rest = inactive_runs(n, runs)
+        copy = tuple(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(m("X"), m("E")),)) for c, d in rest))
+                     for a, b in rest)
+
+    def each(*stmts) -> tuple:
+        """``k = FX + FXT`` then ``stmts`` at every entry where f may be non-zero."""
+        body = (Assign(k, Bin("+", m("FX"), m("FXT"))), *stmts)
+        return tuple(For(I, lo, hi, tuple(For(J, c, d, body) for c, d in cols)) for (lo, hi), cols in loops)
+
+    locals_ = (Local("dt", "real", Bin("-", t1, t0), constant=True), Local("h", "real", Bin("/", dt, Lit(2.0)), constant=True),
+               Local("tm", "real", Bin("*", Lit(0.5), Bin("+", t0, t1)), constant=True), Local("k", "real"))
+    if not loops:  # F = 0 and Q = 0: E never changes (and dt, h, k would be unused; F = 0 reads no X)
+        locals_ = (locals_[2],)
     return Function(
-        "propagate", (Param("t0", "real"), Param("t1", "real")), None,
-        (Local("dt", "real", Bin("-", t1, t0), constant=True), Local("h", "real", Bin("/", dt, Lit(2.0)), constant=True),
-         Local("tm", "real", Bin("*", Lit(0.5), Bin("+", t0, t1)), constant=True)),
-        (Call("lyapunov", (Name("E"), Name("K")), "k1"),
-         each(Assign(m("Kacc"), m("K")), Assign(m("X"), Bin("+", m("E"), Bin("*", h, m("K"))))),
+        "propagate", (Param("t0", "real"), Param("t1", "real")), None, locals_,
+        (*copy,
+         Call("lyapunov", (Name("E"),), "k1"),
+         *each(Assign(m("Kacc"), k), Assign(m("X"), Bin("+", m("E"), Bin("*", h, k)))),
          Call("nominal_at", (tm, Int(1), t0, t1)),
          Call("dynamics_at", (tm,)),
-         Call("lyapunov", (Name("X"), Name("K")), "k2"),
-         each(Assign(m("Kacc"), Bin("+", m("Kacc"), Bin("*", Lit(2.0), m("K")))),
-              Assign(m("X"), Bin("+", m("E"), Bin("*", h, m("K"))))),
-         Call("lyapunov", (Name("X"), Name("K")), "k3"),
-         each(Assign(m("Kacc"), Bin("+", m("Kacc"), Bin("*", Lit(2.0), m("K")))),
-              Assign(m("X"), Bin("+", m("E"), Bin("*", dt, m("K"))))),
+         Call("lyapunov", (Name("X"),), "k2"),
+         *each(Assign(m("Kacc"), Bin("+", m("Kacc"), Bin("*", Lit(2.0), k))),
+               Assign(m("X"), Bin("+", m("E"), Bin("*", h, k)))),
+         Call("lyapunov", (Name("X"),), "k3"),
+         *each(Assign(m("Kacc"), Bin("+", m("Kacc"), Bin("*", Lit(2.0), k))),
+               Assign(m("X"), Bin("+", m("E"), Bin("*", dt, k)))),
          Call("nominal_at", (t1, Int(2), t0, t1)),
          Call("dynamics_at", (t1,)),
-         Call("lyapunov", (Name("X"), Name("K")), "k4"),
-         each(Assign(m("E"), Bin("+", m("E"), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", m("Kacc"), m("K"))))))),
+         Call("lyapunov", (Name("X"),), "k4"),
+         *each(Assign(m("E"), Bin("+", m("E"), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", m("Kacc"), k)))))),
         ("rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),",
-         "E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry"))
+         "E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;",
+         "f = FX + FXT (lyapunov), visited only where it may be non-zero"))
 
 
 def stm_propagate() -> Function:

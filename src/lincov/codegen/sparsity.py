@@ -9,6 +9,9 @@ bit-identical products):
   (thesis 2.5.2): runs of diagonal-only rows become one loop;
 * :func:`q_steps` - the entries of one Q block added to a matrix: runs of
   diagonal entries become one loop;
+* :func:`active_runs` - the states whose rows of F or Q are not all zero, as runs
+  of consecutive indices: the RK4 derivative F X + X F' + Q is zero outside their
+  rows and columns, so the ``rk4`` step works on those entries only;
 * :func:`component_tables` - the lookup tables through which the ``stm``
   propagation multiplies only the diagonal blocks of Phi (the components of
   F's coupling graph, :func:`lincov.model.structure.components`).
@@ -84,6 +87,44 @@ def q_steps(entries) -> Iterator[DiagonalRun | Entry]:
             continue
         yield en
         k += 1
+
+
+def active_runs(n: int, product, q_blocks) -> tuple[tuple[int, int], ...]:
+    """``((first, stop), ...)``: the runs of consecutive states (0-based, ``stop``
+    excluded) that have a non-zero entry in their row of F (a row of the ProductBlocks
+    ``product``) or in their row or column of Q (the MatrixBlocks ``q_blocks``).
+    For the other states i and j, (F X + X F' + Q)[i][j] = 0 whatever X."""
+    active = {r.row for pb in product for r in pb.rows}
+    for blk in q_blocks:
+        for en in blk.entries:
+            active.update((en.row, en.col))
+    runs: list[tuple[int, int]] = []
+    for i in range(n):
+        if i in active:
+            if runs and runs[-1][1] == i:
+                runs[-1] = (runs[-1][0], i + 1)
+            else:
+                runs.append((i, i + 1))
+    return tuple(runs)
+
+
+def inactive_runs(n: int, runs) -> tuple[tuple[int, int], ...]:
+    """The runs of the states 0..n-1 that are not in ``runs`` (as :func:`active_runs`)."""
+    out, at = [], 0
+    for a, b in runs:
+        if a > at:
+            out.append((at, a))
+        at = b
+    if at < n:
+        out.append((at, n))
+    return tuple(out)
+
+
+def inactive_read(model, runs) -> bool:
+    """True when F has a non-zero column of a state outside ``runs`` (as
+    :func:`active_runs`): F X then reads rows of X that the derivative never changes."""
+    active = {i for a, b in runs for i in range(a, b)}
+    return any(c not in active for pb in model.F_product for r in pb.rows for c in r.cols)
 
 
 def component_tables(n: int, comps, base: int = 0) -> tuple[list[int], list[int], list[int]]:

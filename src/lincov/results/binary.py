@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lincov.results.dataset import Result
+from lincov.results.dataset import Result, StringCodes
 from lincov.results.facts import CONTEXT_ATTR
 from lincov.results.pairs import attach_pairs
 
@@ -124,7 +124,8 @@ def read_binary(path) -> Result:
         ord("M"): np.dtype([("tag", "u1"), ("t", "<f8"), ("i", "<u4"), ("taken", "u1"), ("rs", "<f8")]),
         ord("C"): np.dtype([("tag", "u1"), ("t", "<f8"), ("step", "<u8"), ("cov", "<f8", (n, n))]),
     }
-    runs: dict[int, list[np.ndarray]] = {tag: [] for tag in dtypes}
+    runs: dict[int, list[tuple[int, int]]] = {tag: [] for tag in dtypes}  # (offset, records) of each run
+    last: dict[int, int] = {tag: 0 for tag in dtypes}  # the length of the tag's previous run: the first guess
     buf = np.frombuffer(data, dtype=np.uint8)
     pos = rd.pos
     end = len(data)
@@ -145,8 +146,10 @@ def read_binary(path) -> Result:
                 break
             raise BinaryFormatError(f"{path}: unknown record tag {tag!r} at offset {pos}")
         size = dt.itemsize
-        k, chunk = 0, 64  # records in this run, found in doubling chunks
         limit = (end - pos) // size  # whole records that fit in what is left
+        # records in this run: a strided look at the tag bytes, first as long as the previous
+        # run of this tag and one more (runs repeat: one look), then in doubling chunks
+        k, chunk = 0, max(last[tag] + 1, 64)
         while k < limit:
             look = buf[pos + k * size: pos + min(limit, k + chunk) * size: size]
             other = np.flatnonzero(look != tag)
@@ -157,14 +160,22 @@ def read_binary(path) -> Result:
             chunk *= 2
         if k == 0:  # a record cut short by the end of the file
             raise BinaryFormatError(f"{path}: truncated results file (no end record); was the run interrupted?")
-        runs[tag].append(np.frombuffer(data, dtype=dt, count=k, offset=pos))
+        runs[tag].append((pos, k))
+        last[tag] = k
         pos += k * size
     if counts is None or pos > end:
         raise BinaryFormatError(f"{path}: truncated results file (no end record); was the run interrupted?")
 
     def gather(tag: int) -> np.ndarray:
-        parts = runs[tag]
-        return np.concatenate(parts) if parts else np.zeros(0, dtype=dtypes[tag])
+        """The records of one tag as one structured array: the bytes of its runs joined, viewed once."""
+        dt, parts = dtypes[tag], runs[tag]
+        if not parts:
+            return np.zeros(0, dtype=dt)
+        if len(parts) == 1:
+            return np.frombuffer(data, dtype=dt, count=parts[0][1], offset=parts[0][0])
+        view = memoryview(data)
+        joined = b"".join(view[o:o + k * dt.itemsize] for o, k in parts)
+        return np.frombuffer(joined, dtype=dt)
 
     rec_o, rec_m, rec_c = gather(ord("O")), gather(ord("M")), gather(ord("C"))
     times = rec_o["t"].astype(float)
@@ -181,8 +192,8 @@ def read_binary(path) -> Result:
         nom[:, :P, :] = noms.reshape(T, P, 9)
     if m_i.size and int(m_i.max()) >= len(meas):
         raise BinaryFormatError(f"{path}: measurement index {int(m_i.max())} outside the {len(meas)} measurements")
-    names_sensor = np.asarray([x[1] for x in meas] + [""], dtype=object)
-    names_target = np.asarray([x[2] for x in meas] + [""], dtype=object)
+    names_sensor = tuple(x[1] for x in meas)
+    names_target = tuple(x[2] for x in meas)
     result = Result.from_arrays(
         time=times,
         states=states,
@@ -193,8 +204,8 @@ def read_binary(path) -> Result:
         covariance=covs,
         cov_requested=np.asarray(cov_requested, dtype=float),
         meas_time=m_t,
-        meas_sensor=list(names_sensor[m_i]),
-        meas_target=list(names_target[m_i]),
+        meas_sensor=StringCodes(names_sensor, m_i),
+        meas_target=StringCodes(names_target, m_i),
         meas_residual_sigma=m_rs,
         meas_taken=m_taken,
         objects=platforms + bodies,

@@ -17,6 +17,7 @@ Layout (also the NetCDF layout, written with h5netcdf):
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +30,9 @@ from lincov.results.atomic import atomic_path
 HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
 
 
+@functools.lru_cache(maxsize=1)
 def _version() -> str:
+    """lincov's installed version, looked up once per process (importlib.metadata scans the path)."""
     try:
         from importlib.metadata import version
 
@@ -38,8 +41,20 @@ def _version() -> str:
         return "0+unknown"
 
 
+@dataclass(frozen=True)
+class StringCodes:
+    """Strings given as a table of the distinct ones and an index into it per item
+    (a results file's measurement log: a few sensor names, many records)."""
+
+    table: tuple[str, ...]
+    codes: np.ndarray  # (M,) int, each in 0 .. len(table) - 1
+
+
 def _strings(values) -> np.ndarray:
-    """A numpy array of Python strings (object dtype: variable-length in NetCDF)."""
+    """A numpy array of Python strings (object dtype: variable-length in NetCDF).
+    :class:`StringCodes` are looked up in their table (converted once) in one step."""
+    if isinstance(values, StringCodes):
+        return _strings(values.table)[np.asarray(values.codes, dtype=np.intp).reshape(-1)]
     arr = np.empty(len(values), dtype=object)
     arr[:] = [str(v) for v in values]
     return arr
@@ -103,6 +118,7 @@ class Result:
         variance (T, n); cov_time (C,) s; covariance (C, n, n); cov_requested
         the requested covariance times (default: cov_time); meas_* (M,);
         objects (P,) names; nominal_r/v/a (T, P, 3) inertial m, m/s, m/s^2.
+        meas_sensor and meas_target may be :class:`StringCodes`.
         """
         time = np.asarray(time, dtype=float).reshape(-1)
         n = len(states)

@@ -46,26 +46,41 @@ static void put_bytes(const void *p, size_t n)
         exit(2);
     }
 }
+/* little-endian encodings into a record being built (one put_bytes a record: fewer calls) */
+static void le_u64(unsigned char *b, uint64_t v)
+{
+    int i;
+    for (i = 0; i < 8; ++i) b[i] = (unsigned char)(v >> (8 * i));
+}
+static void le_u32(unsigned char *b, uint32_t v)
+{
+    int i;
+    for (i = 0; i < 4; ++i) b[i] = (unsigned char)(v >> (8 * i));
+}
+static void le_f64(unsigned char *b, double x)
+{
+    uint64_t v;
+    memcpy(&v, &x, 8);
+    le_u64(b, v);
+}
 static void put_u64(uint64_t v)
 {
     unsigned char b[8];
-    int i;
-    for (i = 0; i < 8; ++i) b[i] = (unsigned char)(v >> (8 * i));
+    le_u64(b, v);
     put_bytes(b, 8);
 }
 static void put_u32(uint32_t v)
 {
     unsigned char b[4];
-    int i;
-    for (i = 0; i < 4; ++i) b[i] = (unsigned char)(v >> (8 * i));
+    le_u32(b, v);
     put_bytes(b, 4);
 }
 static void put_u8(unsigned v) { unsigned char c = (unsigned char)v; put_bytes(&c, 1); }
 static void put_f64(double x)
 {
-    uint64_t v;
-    memcpy(&v, &x, 8);
-    put_u64(v);
+    unsigned char b[8];
+    le_f64(b, x);
+    put_bytes(b, 8);
 }
 static void put_str(const char *s)
 {
@@ -119,28 +134,7 @@ static void mul_F(double (*A)[N], double (*Y)[N])
     for (j = 0; j < N; ++j) Y[0][j] = F[0][1] * A[1][j];
 }
 
-/* out += Q through the non-zero entries of Q only (symmetric: upper entries added twice) */
-static void add_Q(double (*out)[N])
-{
-    int i;
-    (void)i;
-    /* Q[1:2, 1:2]: cart.xdot white acceleration */
-    out[1][1] += Q[1][1];
-}
-
 #define TILE 32
-/* out = A + A', by 32 x 32 tiles so that the transposed reads stay in cache;
- * out is exactly symmetric */
-static void symmetric_sum(double (*A)[N], double (*out)[N])
-{
-    int ib, jb, i, j;
-    for (ib = 0; ib < N; ib += TILE)
-        for (jb = ib; jb < N; jb += TILE) {
-            const int ie = ib + TILE < N ? ib + TILE : N, je = jb + TILE < N ? jb + TILE : N;
-            for (i = ib; i < ie; ++i)
-                for (j = (jb > i ? jb : i); j < je; ++j) out[i][j] = out[j][i] = A[i][j] + A[j][i];
-        }
-}
 /* A[j][i] = A[i][j] for j > i, by tiles: the lower triangle mirrors the upper one */
 static void mirror(double (*A)[N])
 {
@@ -153,56 +147,70 @@ static void mirror(double (*A)[N])
         }
 }
 
-/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X:
- * X F' = (F X)', so one block-structured product F X per derivative */
-static double FX[N][N];
-static void lyapunov(double (*A)[N], double (*out)[N])
+/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',
+ * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
+ * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states
+ * (rows of F or Q not all zero: 0..1): FXT is
+ * written on their columns only, zero elsewhere */
+static double FX[N][N], FXT[N][N];
+static void lyapunov(double (*A)[N])
 {
+    int i, j;
     mul_F(A, FX);
-    symmetric_sum(FX, out);
-    add_Q(out);
+    for (j = 0; j < N; ++j) FX[1][j] = 0.0; /* cart.xdot: no row in F */
+    /* Q[1:2, 1:2]: cart.xdot white acceleration */
+    FX[1][1] += 0.5 * Q[1][1];
+    /* FXT = FX' on the columns 0..1, by 4 x 4 tiles */
+    for (j = 0; j < 2; ++j) for (i = 0; i < N; ++i) FXT[i][j] = FX[j][i];
 }
 
 /* ---- covariance propagation over one step (SEMANTICS.md); every step below is
  * elementwise on symmetric matrices, so E stays exactly symmetric ---- */
-static double K[N][N], Kacc[N][N], X[N][N];
+static double Kacc[N][N], X[N][N];
 /* rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),
- * E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry */
+ * E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;
+ * f = FX + FXT (lyapunov), visited only where it may be non-zero */
 static void propagate(double t0, double t1)
 {
     int i, j;
     const double dt = t1 - t0;
     const double h = dt / 2.0;
     const double tm = 0.5 * (t0 + t1);
-    lyapunov(E, K); /* k1 */
-    for (i = 0; i < N; ++i) {
+    double k;
+    lyapunov(E); /* k1 */
+    for (i = 0; i < 2; ++i) {
         for (j = 0; j < N; ++j) {
-            Kacc[i][j] = K[i][j];
-            X[i][j] = E[i][j] + h * K[i][j];
+            k = FX[i][j] + FXT[i][j];
+            Kacc[i][j] = k;
+            X[i][j] = E[i][j] + h * k;
         }
     }
     nominal_at(tm, 1, t0, t1);
     dynamics_at(tm);
-    lyapunov(X, K); /* k2 */
-    for (i = 0; i < N; ++i) {
+    lyapunov(X); /* k2 */
+    for (i = 0; i < 2; ++i) {
         for (j = 0; j < N; ++j) {
-            Kacc[i][j] += 2.0 * K[i][j];
-            X[i][j] = E[i][j] + h * K[i][j];
+            k = FX[i][j] + FXT[i][j];
+            Kacc[i][j] += 2.0 * k;
+            X[i][j] = E[i][j] + h * k;
         }
     }
-    lyapunov(X, K); /* k3 */
-    for (i = 0; i < N; ++i) {
+    lyapunov(X); /* k3 */
+    for (i = 0; i < 2; ++i) {
         for (j = 0; j < N; ++j) {
-            Kacc[i][j] += 2.0 * K[i][j];
-            X[i][j] = E[i][j] + dt * K[i][j];
+            k = FX[i][j] + FXT[i][j];
+            Kacc[i][j] += 2.0 * k;
+            X[i][j] = E[i][j] + dt * k;
         }
     }
     nominal_at(t1, 2, t0, t1);
     dynamics_at(t1);
-    lyapunov(X, K); /* k4 */
-    for (i = 0; i < N; ++i) {
-        for (j = 0; j < N; ++j)
-            E[i][j] += dt / 6.0 * (Kacc[i][j] + K[i][j]);
+    lyapunov(X); /* k4 */
+    for (i = 0; i < 2; ++i) {
+        for (j = 0; j < N; ++j) {
+            k = FX[i][j] + FXT[i][j];
+            E[i][j] += dt / 6.0 * (Kacc[i][j] + k);
+        }
     }
 }
 
@@ -252,7 +260,9 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
 static uint64_t n_meas_records;
 static void log_measurement(double t, int meas, int taken, double residual_sigma)
 {
-    put_u8('M'); put_f64(t); put_u32((uint32_t)meas); put_u8((unsigned)taken); put_f64(residual_sigma);
+    unsigned char r[22]; /* 'M', f64 t, u32 measurement, u8 taken, f64 residual sigma */
+    r[0] = 'M'; le_f64(r + 1, t); le_u32(r + 9, (uint32_t)meas); r[13] = (unsigned char)taken; le_f64(r + 14, residual_sigma);
+    put_bytes(r, sizeof r);
     ++n_meas_records;
 }
 

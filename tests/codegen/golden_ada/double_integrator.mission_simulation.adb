@@ -71,32 +71,7 @@ package body Mission_Simulation is
       end loop;
    end Mul_F;
 
-   --  Out_M += Q through the non-zero entries of Q only (symmetric: upper entries added twice)
-   procedure Add_Q (Out_M : in out Matrix_N) is
-   begin
-      --  Q(2..2, 2..2): cart.xdot white acceleration
-      Out_M (2, 2) := Out_M (2, 2) + Q (2, 2);
-   end Add_Q;
-
    Tile : constant := 32;  --  tiles of 32 x 32 keep the transposed reads in cache
-   --  Out_M = A + A', by tiles; Out_M is exactly symmetric
-   procedure Symmetric_Sum (A : Matrix_N; Out_M : out Matrix_N) is
-      Ie, Je : Positive;
-   begin
-      for Ib in 0 .. (N - 1) / Tile loop
-         for Jb in Ib .. (N - 1) / Tile loop
-            Ie := Positive'Min (Ib * Tile + Tile, N);
-            Je := Positive'Min (Jb * Tile + Tile, N);
-            for I in Ib * Tile + 1 .. Ie loop
-               for J in Positive'Max (Jb * Tile + 1, I) .. Je loop
-                  Out_M (I, J) := A (I, J) + A (J, I);
-                  Out_M (J, I) := Out_M (I, J);
-               end loop;
-            end loop;
-         end loop;
-      end loop;
-   end Symmetric_Sum;
-
    --  A (J, I) := A (I, J) for J > I, by tiles: the lower triangle mirrors the upper one
    procedure Mirror (A : in out Matrix_N) is
       Ie, Je : Positive;
@@ -114,55 +89,71 @@ package body Mission_Simulation is
       end loop;
    end Mirror;
 
-   --  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X:
-   --  X F' = (F X)', so one block-structured product F X per derivative
-   FX : Matrix_N := Zero_N;
-   procedure Lyapunov (Xm : Matrix_N; Out_M : out Matrix_N) is
+   --  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',
+   --  so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
+   --  FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states
+   --  (rows of F or Q not all zero: 1..2): FXT is written on their columns only, zero elsewhere
+   FX, FXT : Matrix_N := Zero_N;
+   procedure Lyapunov (Xm : Matrix_N) is
    begin
       Mul_F (Xm, FX);
-      Symmetric_Sum (FX, Out_M);
-      Add_Q (Out_M);
+      for J in 1 .. N loop  --  cart.xdot: no row in F
+         FX (2, J) := 0.0;
+      end loop;
+      --  Q(2..2, 2..2): cart.xdot white acceleration
+      FX (2, 2) := FX (2, 2) + 0.5 * Q (2, 2);
+      for J in 1 .. 2 loop  --  FXT = FX' on these columns
+         for I in 1 .. N loop
+            FXT (I, J) := FX (J, I);
+         end loop;
+      end loop;
    end Lyapunov;
 
    --  ---- covariance propagation over one step (SEMANTICS.md); every step below is
    --  elementwise on symmetric matrices, so E stays exactly symmetric
-   K, Kacc, X : Matrix_N := Zero_N;
+   Kacc, X : Matrix_N := Zero_N;
    --  rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),
-   --  E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry
+   --  E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;
+   --  f = FX + FXT (lyapunov), visited only where it may be non-zero
    procedure Propagate (T0, T1 : Long_Float) is
       Dt : constant Long_Float := T1 - T0;
       H : constant Long_Float := Dt / 2.0;
       Tm : constant Long_Float := 0.5 * (T0 + T1);
+      K : Long_Float;
    begin
-      Lyapunov (E, K);  --  k1
-      for I in 1 .. N loop
+      Lyapunov (E);  --  k1
+      for I in 1 .. 2 loop
          for J in 1 .. N loop
-            Kacc (I, J) := K (I, J);
-            X (I, J) := E (I, J) + H * K (I, J);
+            K := FX (I, J) + FXT (I, J);
+            Kacc (I, J) := K;
+            X (I, J) := E (I, J) + H * K;
          end loop;
       end loop;
       Nominal_At (Tm, 1, T0, T1);
       Dynamics_At (Tm);
-      Lyapunov (X, K);  --  k2
-      for I in 1 .. N loop
+      Lyapunov (X);  --  k2
+      for I in 1 .. 2 loop
          for J in 1 .. N loop
-            Kacc (I, J) := Kacc (I, J) + 2.0 * K (I, J);
-            X (I, J) := E (I, J) + H * K (I, J);
+            K := FX (I, J) + FXT (I, J);
+            Kacc (I, J) := Kacc (I, J) + 2.0 * K;
+            X (I, J) := E (I, J) + H * K;
          end loop;
       end loop;
-      Lyapunov (X, K);  --  k3
-      for I in 1 .. N loop
+      Lyapunov (X);  --  k3
+      for I in 1 .. 2 loop
          for J in 1 .. N loop
-            Kacc (I, J) := Kacc (I, J) + 2.0 * K (I, J);
-            X (I, J) := E (I, J) + Dt * K (I, J);
+            K := FX (I, J) + FXT (I, J);
+            Kacc (I, J) := Kacc (I, J) + 2.0 * K;
+            X (I, J) := E (I, J) + Dt * K;
          end loop;
       end loop;
       Nominal_At (T1, 2, T0, T1);
       Dynamics_At (T1);
-      Lyapunov (X, K);  --  k4
-      for I in 1 .. N loop
+      Lyapunov (X);  --  k4
+      for I in 1 .. 2 loop
          for J in 1 .. N loop
-            E (I, J) := E (I, J) + Dt / 6.0 * (Kacc (I, J) + K (I, J));
+            K := FX (I, J) + FXT (I, J);
+            E (I, J) := E (I, J) + Dt / 6.0 * (Kacc (I, J) + K);
          end loop;
       end loop;
    end Propagate;

@@ -9,26 +9,41 @@ static void put_bytes(const void *p, size_t n)
         exit(2);
     }
 }
+/* little-endian encodings into a record being built (one put_bytes a record: fewer calls) */
+static void le_u64(unsigned char *b, uint64_t v)
+{
+    int i;
+    for (i = 0; i < 8; ++i) b[i] = (unsigned char)(v >> (8 * i));
+}
+static void le_u32(unsigned char *b, uint32_t v)
+{
+    int i;
+    for (i = 0; i < 4; ++i) b[i] = (unsigned char)(v >> (8 * i));
+}
+static void le_f64(unsigned char *b, double x)
+{
+    uint64_t v;
+    memcpy(&v, &x, 8);
+    le_u64(b, v);
+}
 static void put_u64(uint64_t v)
 {
     unsigned char b[8];
-    int i;
-    for (i = 0; i < 8; ++i) b[i] = (unsigned char)(v >> (8 * i));
+    le_u64(b, v);
     put_bytes(b, 8);
 }
 static void put_u32(uint32_t v)
 {
     unsigned char b[4];
-    int i;
-    for (i = 0; i < 4; ++i) b[i] = (unsigned char)(v >> (8 * i));
+    le_u32(b, v);
     put_bytes(b, 4);
 }
 static void put_u8(unsigned v) { unsigned char c = (unsigned char)v; put_bytes(&c, 1); }
 static void put_f64(double x)
 {
-    uint64_t v;
-    memcpy(&v, &x, 8);
-    put_u64(v);
+    unsigned char b[8];
+    le_f64(b, x);
+    put_bytes(b, 8);
 }
 static void put_str(const char *s)
 {
