@@ -282,6 +282,23 @@ def test_rk4_step_visits_only_the_active_states():
     _rk4_case(F0, F1, Q, E0, 0.3, 0.45, runs, inactive_read=True)
 
 
+def test_rk4_step_mirrors_the_inactive_rows():
+    """As above without F reading an inactive column: the stages visit the active rows only
+    and E's inactive rows are mirrored from its active ones after the step.  Reference: the
+    whole-matrix NumPy RK4."""
+    rng = np.random.default_rng(9)
+    n = 7
+    act = [0, 1, 3, 4]
+    F0, F1 = np.zeros((n, n)), np.zeros((n, n))
+    F0[np.ix_(act, act)] = rng.normal(size=(4, 4))
+    F1[np.ix_(act, act)] = rng.normal(size=(4, 4)) * 0.1
+    Q = np.zeros((n, n))
+    Q[0, 0], Q[4, 4], Q[0, 4] = 0.5, 0.2, 0.1
+    Q[4, 0] = Q[0, 4]
+    G = rng.normal(size=(n, n))
+    _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45, ((0, 2), (3, 5)), inactive_read=False)
+
+
 def test_active_runs_of_F_and_Q_rows():
     """active_runs: the rows of F's product and the rows and columns of Q's entries, as runs."""
     from lincov.codegen.model import Entry, ProductRow

@@ -385,9 +385,14 @@ def _lyapunov_lines(m, active) -> list[str]:
             out.append(f"{I2}FX ({r}, {c}) := FX ({r}, {c}) + 0.5 * Q ({r}, {c});")
             if r != c:
                 out.append(f"{I2}FX ({c}, {r}) := FX ({c}, {r}) + 0.5 * Q ({r}, {c});")
+    # FXT is read in the rows the step visits (routines.rk4_propagate): every row when F
+    # reads an inactive state's column, else the active rows only
+    rows = ((0, m.n),) if inactive_read(m, active) else active
     for a, b in active:
-        out += [f"{I2}for J in {a + 1} .. {b} loop  --  FXT = FX' on these columns",
-                f"{I3}for I in 1 .. N loop", f"{I4}FXT (I, J) := FX (J, I);", f"{I3}end loop;", f"{I2}end loop;"]
+        for r0, r1 in rows:
+            out += [f"{I2}for J in {a + 1} .. {b} loop  --  FXT = FX' on these columns",
+                    f"{I3}for I in {r0 + 1} .. {r1} loop", f"{I4}FXT (I, J) := FX (J, I);", f"{I3}end loop;",
+                    f"{I2}end loop;"]
     out.append(f"{I1}end Lyapunov;")
     return out
 

@@ -828,25 +828,26 @@ def _specific_force_used(m: CodeModel) -> set[int]:
     return used
 
 
-def _transpose_lines(n: int, first: int, stop: int) -> list[str]:
-    """FXT[i][j] = FX[j][i] for first <= j < stop and every i: by 4 x 4 tiles through a
-    local (the compiler turns a tile into vector loads, shuffles and stores), the edges
+def _transpose_lines(rows: tuple[int, int], cols: tuple[int, int]) -> list[str]:
+    """FXT[i][j] = FX[j][i] for i in ``rows`` and j in ``cols`` (``(first, stop)``): by
+    4 x 4 tiles through a local (the compiler turns a tile into vector stores), the edges
     entry by entry; every bound a constant."""
-    j4, n4 = first + (stop - first) // 4 * 4, n // 4 * 4
-    out = [f"{INDENT}/* FXT = FX' on the columns {first}..{stop - 1}, by 4 x 4 tiles */"]
-    if j4 > first and n4 > 0:
-        out += [f"{INDENT}for (jb = {first}; jb < {j4}; jb += 4)",
-                f"{INDENT}{INDENT}for (ib = 0; ib < {n4}; ib += 4) {{",
+    (r0, r1), (c0, c1) = rows, cols
+    r4, c4 = r0 + (r1 - r0) // 4 * 4, c0 + (c1 - c0) // 4 * 4
+    out = [f"{INDENT}/* FXT = FX' on the rows {r0}..{r1 - 1} and columns {c0}..{c1 - 1}, by 4 x 4 tiles */"]
+    if c4 > c0 and r4 > r0:
+        out += [f"{INDENT}for (jb = {c0}; jb < {c4}; jb += 4)",
+                f"{INDENT}{INDENT}for (ib = {r0}; ib < {r4}; ib += 4) {{",
                 f"{INDENT}{INDENT}{INDENT}double t[4][4];",
                 f"{INDENT}{INDENT}{INDENT}for (a = 0; a < 4; ++a)",
                 f"{INDENT}{INDENT}{INDENT}{INDENT}for (b = 0; b < 4; ++b) t[a][b] = FX[jb + a][ib + b];",
                 f"{INDENT}{INDENT}{INDENT}for (b = 0; b < 4; ++b)",
                 f"{INDENT}{INDENT}{INDENT}{INDENT}for (a = 0; a < 4; ++a) FXT[ib + b][jb + a] = t[a][b];",
                 f"{INDENT}{INDENT}}}"]
-    if j4 > first and n4 < n:
-        out.append(f"{INDENT}for (i = {n4}; i < N; ++i) for (j = {first}; j < {j4}; ++j) FXT[i][j] = FX[j][i];")
-    if j4 < stop:
-        out.append(f"{INDENT}for (j = {j4}; j < {stop}; ++j) for (i = 0; i < N; ++i) FXT[i][j] = FX[j][i];")
+    if c4 > c0 and r4 < r1:
+        out.append(f"{INDENT}for (i = {r4}; i < {r1}; ++i) for (j = {c0}; j < {c4}; ++j) FXT[i][j] = FX[j][i];")
+    if c4 < c1:
+        out.append(f"{INDENT}for (j = {c4}; j < {c1}; ++j) for (i = {r0}; i < {r1}; ++i) FXT[i][j] = FX[j][i];")
     return out
 
 
@@ -878,8 +879,11 @@ def _lyapunov_lines(m: CodeModel, active) -> list[str]:
             else:
                 body.append(f"{INDENT}FX[{en.row}][{en.col}] += 0.5 * Q[{en.row}][{en.col}]; "
                             f"FX[{en.col}][{en.row}] += 0.5 * Q[{en.row}][{en.col}];")
-    for a, b in active:
-        body.extend(_transpose_lines(m.n, a, b))
+    # FXT is read in the rows the step visits (routines.rk4_propagate: the active ones, or every
+    # row when F reads an inactive state's column); the tiles span whole columns all the same
+    # (measured on B2 with gcc: tiles over the active rows only unroll into a slower shuffle net)
+    for c in active:
+        body.extend(_transpose_lines((0, m.n), c))
     text = "\n".join(body)
     code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)  # without the comments: which loop variables are used
     ints = [v for v in ("i", "j", "ib", "jb", "a", "b") if re.search(rf"\b{v}\b", code)]

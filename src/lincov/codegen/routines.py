@@ -188,9 +188,11 @@ def rk4_propagate(active=None, n: int | None = None, inactive_read: bool = False
     ``active``: the runs ``(first, stop)`` of the states whose rows of F or Q are not all zero
     (:func:`lincov.codegen.sparsity.active_runs`; ``n`` the number of states).  f is zero on
     the entries (i, j) with neither i nor j active, where X stays E and E does not change, so
-    the step visits only the rows of the active states and, in the other rows, their columns.
-    None: every state (the whole matrix).  ``inactive_read``: F has a non-zero column of an
-    inactive state (F X reads those rows of X), so X = E is first copied where neither is active."""
+    the step visits only the rows of the active states, and E's other rows take their columns
+    from the transposed entries once, at the end (E is symmetric).  ``inactive_read``: F has a
+    non-zero column of an inactive state, so F X reads those rows of X: then the stages also
+    visit the inactive rows (at the active columns), and X = E is first copied where neither
+    state is active.  None: every state (the whole matrix)."""
     t0, t1, dt, h, tm, k = Var("t0"), Var("t1"), Var("dt"), Var("h"), Var("tm"), Var("k")
 
     def m(a):
@@ -200,15 +202,21 @@ def rk4_propagate(active=None, n: int | None = None, inactive_read: bool = False
         loops = [((ix(0), N), ((ix(0), N),))]
     else:
         runs = tuple(active)
-        rows = sorted([(r, True) for r in runs] + [(r, False) for r in inactive_runs(n, runs)])
+        rest = inactive_runs(n, runs)
+        if inactive_read:  # the inactive rows of X are read: every row where f may be non-zero
+            rows = sorted([(r, True) for r in runs] + [(r, False) for r in rest])
+        else:  # the rows of the active states only; E's inactive rows mirror them once, after the step
+            rows = [(r, True) for r in runs]
         loops = [((ix(a), ix(b)), ((ix(0), N),) if on else tuple((ix(c), ix(d)) for c, d in runs))
                  for (a, b), on in rows if on or runs]
 
-    copy = ()
+    copy, mirror = (), ()
     if active is not None and inactive_read:
-        rest = inactive_runs(n, runs)
         copy = tuple(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(m("X"), m("E")),)) for c, d in rest))
                      for a, b in rest)
+    elif active is not None and runs:
+        mirror = tuple(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(m("E"), Ref("E", (ix(J), ix(I)))),))
+                                                  for c, d in runs)) for a, b in rest)
 
     def each(*stmts) -> tuple:
         """``k = FX + FXT`` then ``stmts`` at every entry where f may be non-zero."""
@@ -235,7 +243,9 @@ def rk4_propagate(active=None, n: int | None = None, inactive_read: bool = False
          Call("nominal_at", (t1, Int(2), t0, t1)),
          Call("dynamics_at", (t1,)),
          Call("lyapunov", (Name("X"),), "k4"),
-         *each(Assign(m("E"), Bin("+", m("E"), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", m("Kacc"), k)))))),
+         *each(Assign(m("E"), Bin("+", m("E"), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", m("Kacc"), k))))),
+         *((Comment("E[i][j] = E[j][i] in the rows of the inactive states (f is symmetric: the same numbers)"),
+            *mirror) if mirror else ())),
         ("rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),",
          "E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;",
          "f = FX + FXT (lyapunov), visited only where it may be non-zero"))

@@ -160,8 +160,8 @@ static void lyapunov(double (*A)[N])
     for (j = 0; j < N; ++j) FX[1][j] = 0.0; /* cart.xdot: no row in F */
     /* Q[1:2, 1:2]: cart.xdot white acceleration */
     FX[1][1] += 0.5 * Q[1][1];
-    /* FXT = FX' on the columns 0..1, by 4 x 4 tiles */
-    for (j = 0; j < 2; ++j) for (i = 0; i < N; ++i) FXT[i][j] = FX[j][i];
+    /* FXT = FX' on the rows 0..1 and columns 0..1, by 4 x 4 tiles */
+    for (j = 0; j < 2; ++j) for (i = 0; i < 2; ++i) FXT[i][j] = FX[j][i];
 }
 
 /* ---- covariance propagation over one step (SEMANTICS.md); every step below is

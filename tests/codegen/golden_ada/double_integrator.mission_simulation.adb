@@ -103,7 +103,7 @@ package body Mission_Simulation is
       --  Q(2..2, 2..2): cart.xdot white acceleration
       FX (2, 2) := FX (2, 2) + 0.5 * Q (2, 2);
       for J in 1 .. 2 loop  --  FXT = FX' on these columns
-         for I in 1 .. N loop
+         for I in 1 .. 2 loop
             FXT (I, J) := FX (J, I);
          end loop;
       end loop;
