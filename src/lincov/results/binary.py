@@ -151,10 +151,10 @@ def read_binary(path) -> Result:
         # run of this tag and one more (runs repeat: one look), then in doubling chunks
         k, chunk = 0, max(last[tag] + 1, 64)
         while k < limit:
-            look = buf[pos + k * size: pos + min(limit, k + chunk) * size: size]
-            other = np.flatnonzero(look != tag)
-            if other.size:
-                k += int(other[0])
+            look = buf[pos + k * size: pos + min(limit, k + chunk) * size: size] != tag
+            first = int(look.argmax())  # the first record of another tag, if look has one
+            if look[first]:
+                k += first
                 break
             k += look.size
             chunk *= 2

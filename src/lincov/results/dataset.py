@@ -142,8 +142,10 @@ class Result:
                 "covariance": (("cov_time", "state", "state_"), covariance),
                 "cov_requested": (("cov_req",), cov_requested),
                 "meas_time": (("meas",), meas_time),
-                "meas_sensor": (("meas",), _strings(meas_sensor)),
-                "meas_target": (("meas",), _strings(meas_target)),
+                # built here as Python strings: xarray's own check of object arrays (through a pandas
+                # Series, 10 ms per 100,000 strings) is skipped
+                "meas_sensor": xr.Variable(("meas",), _strings(meas_sensor), fastpath=True),
+                "meas_target": xr.Variable(("meas",), _strings(meas_target), fastpath=True),
                 "meas_residual_sigma": (("meas",), np.asarray(meas_residual_sigma, dtype=float).reshape(M)),
                 "meas_taken": (("meas",), np.asarray(meas_taken, dtype=bool).reshape(M)),
                 "nominal_r": (("time", "object", "xyz"), nom["r"]),

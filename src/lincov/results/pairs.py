@@ -33,9 +33,8 @@ def attach_pairs(result, I, J, values) -> None:
     I = np.asarray(I, dtype=int).reshape(-1)
     J = np.asarray(J, dtype=int).reshape(-1)
     values = np.asarray(values, dtype=float).reshape(ds.sizes["time"], I.size)
-    ds["pair_i"] = (("pair",), I)
-    ds["pair_j"] = (("pair",), J)
-    ds["pair_covariance"] = (("time", "pair"), values)
+    ds.update({"pair_i": (("pair",), I), "pair_j": (("pair",), J),  # one merge for the three
+               "pair_covariance": (("time", "pair"), values)})
     ds["pair_covariance"].attrs["long_name"] = "covariance E[pair_i, pair_j] at every output time"
 
 
