@@ -829,23 +829,22 @@ def _specific_force_used(m: CodeModel) -> set[int]:
 
 
 def _transpose_lines(rows: tuple[int, int], cols: tuple[int, int]) -> list[str]:
-    """FXT[i][j] = FX[j][i] for i in ``rows`` and j in ``cols`` (``(first, stop)``): by
-    4 x 4 tiles through a local (the compiler turns a tile into vector stores), the edges
-    entry by entry; every bound a constant."""
+    """FXT[i][j] = FX[j][i] for i in ``rows`` and j in ``cols`` (``(first, stop)``): four
+    columns at a time along each row (four contiguous stores, four loads from four rows of
+    FX), the last columns one by one; every bound a constant.  (Measured on B2 with GCC
+    -O3 -march=native -mprefer-vector-width=512: 12% faster over the whole program than
+    4 x 4 tiles through a local, which over few rows GCC unrolls into a spilling shuffle net.)"""
     (r0, r1), (c0, c1) = rows, cols
-    r4, c4 = r0 + (r1 - r0) // 4 * 4, c0 + (c1 - c0) // 4 * 4
-    out = [f"{INDENT}/* FXT = FX' on the rows {r0}..{r1 - 1} and columns {c0}..{c1 - 1}, by 4 x 4 tiles */"]
-    if c4 > c0 and r4 > r0:
+    c4 = c0 + (c1 - c0) // 4 * 4
+    out = [f"{INDENT}/* FXT = FX' on the rows {r0}..{r1 - 1} and columns {c0}..{c1 - 1} */"]
+    if c4 > c0:
         out += [f"{INDENT}for (jb = {c0}; jb < {c4}; jb += 4)",
-                f"{INDENT}{INDENT}for (ib = {r0}; ib < {r4}; ib += 4) {{",
-                f"{INDENT}{INDENT}{INDENT}double t[4][4];",
-                f"{INDENT}{INDENT}{INDENT}for (a = 0; a < 4; ++a)",
-                f"{INDENT}{INDENT}{INDENT}{INDENT}for (b = 0; b < 4; ++b) t[a][b] = FX[jb + a][ib + b];",
-                f"{INDENT}{INDENT}{INDENT}for (b = 0; b < 4; ++b)",
-                f"{INDENT}{INDENT}{INDENT}{INDENT}for (a = 0; a < 4; ++a) FXT[ib + b][jb + a] = t[a][b];",
+                f"{INDENT}{INDENT}for (i = {r0}; i < {r1}; ++i) {{",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb] = FX[jb][i];",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 1] = FX[jb + 1][i];",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 2] = FX[jb + 2][i];",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 3] = FX[jb + 3][i];",
                 f"{INDENT}{INDENT}}}"]
-    if c4 > c0 and r4 < r1:
-        out.append(f"{INDENT}for (i = {r4}; i < {r1}; ++i) for (j = {c0}; j < {c4}; ++j) FXT[i][j] = FX[j][i];")
     if c4 < c1:
         out.append(f"{INDENT}for (j = {c4}; j < {c1}; ++j) for (i = {r0}; i < {r1}; ++i) FXT[i][j] = FX[j][i];")
     return out
@@ -862,7 +861,7 @@ def _lyapunov_lines(m: CodeModel, active) -> list[str]:
         " * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and",
         " * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states",
         f" * (rows of F or Q not all zero: {', '.join(f'{a}..{b - 1}' for a, b in active) or 'none'}): FXT is",
-        " * written on their columns only, zero elsewhere */",
+        " * written on their columns only (in the rows the step reads), zero elsewhere */",
         "static double FX[N][N], FXT[N][N];" if active else "static double FX[N][N];",
     ]
     out += ["static void lyapunov(double (*A)[N])", "{"]
@@ -879,14 +878,15 @@ def _lyapunov_lines(m: CodeModel, active) -> list[str]:
             else:
                 body.append(f"{INDENT}FX[{en.row}][{en.col}] += 0.5 * Q[{en.row}][{en.col}]; "
                             f"FX[{en.col}][{en.row}] += 0.5 * Q[{en.row}][{en.col}];")
-    # FXT is read in the rows the step visits (routines.rk4_propagate: the active ones, or every
-    # row when F reads an inactive state's column); the tiles span whole columns all the same
-    # (measured on B2 with gcc: tiles over the active rows only unroll into a slower shuffle net)
-    for c in active:
-        body.extend(_transpose_lines((0, m.n), c))
+    # FXT is read in the rows the step visits (routines.rk4_propagate): the active ones, or
+    # every row when F reads an inactive state's column
+    rows = ((0, m.n),) if inactive_read(m, active) else active
+    for r in rows:
+        for c in active:
+            body.extend(_transpose_lines(r, c))
     text = "\n".join(body)
     code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)  # without the comments: which loop variables are used
-    ints = [v for v in ("i", "j", "ib", "jb", "a", "b") if re.search(rf"\b{v}\b", code)]
+    ints = [v for v in ("i", "j", "jb") if re.search(rf"\b{v}\b", code)]
     if ints:
         out.append(f"{INDENT}int {', '.join(ints)};")
     out.append(f"{INDENT}mul_F(A, FX);")

@@ -151,7 +151,7 @@ static void mirror(double (*A)[N])
  * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
  * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states
  * (rows of F or Q not all zero: 0..1): FXT is
- * written on their columns only, zero elsewhere */
+ * written on their columns only (in the rows the step reads), zero elsewhere */
 static double FX[N][N], FXT[N][N];
 static void lyapunov(double (*A)[N])
 {
@@ -160,7 +160,7 @@ static void lyapunov(double (*A)[N])
     for (j = 0; j < N; ++j) FX[1][j] = 0.0; /* cart.xdot: no row in F */
     /* Q[1:2, 1:2]: cart.xdot white acceleration */
     FX[1][1] += 0.5 * Q[1][1];
-    /* FXT = FX' on the rows 0..1 and columns 0..1, by 4 x 4 tiles */
+    /* FXT = FX' on the rows 0..1 and columns 0..1 */
     for (j = 0; j < 2; ++j) for (i = 0; i < 2; ++i) FXT[i][j] = FX[j][i];
 }
 
