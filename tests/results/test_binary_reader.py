@@ -110,3 +110,73 @@ def test_the_measurement_log_is_built_once_and_again_when_replaced(results_file)
     ds = r.dataset
     ds["meas_taken"] = ds["meas_taken"] & False
     assert r.measurements is not log and not r.measurements.taken.any() and log.taken.any()
+
+
+def _records(data: bytes):
+    """(header bytes, [(tag, record bytes)]) of a results file, record by record by struct
+    (the sizes of the module docstring), up to and without the end record."""
+    _, var, _, _ = _reference(data)  # the layout: n from the variances, P and pairs from the header
+    n = var.shape[1]
+    # the header ends where the first record starts: walk it as _reference does
+    pos = 12
+
+    def take(fmt):
+        nonlocal pos
+        vals = struct.unpack_from("<" + fmt, data, pos)
+        pos += struct.calcsize("<" + fmt)
+        return vals
+
+    def text():
+        (k,) = take("I")
+        take(f"{k}s")
+
+    text(), text(), text()
+    take("I")
+    for _ in range(n):
+        text(), text(), take("B")
+    for _ in range(take("I")[0]):
+        text(), take("II")
+    P = take("I")[0]
+    for _ in range(P):
+        text()
+    for _ in range(take("I")[0]):
+        text()
+    for _ in range(take("I")[0]):
+        text(), text(), text()
+    take("dd")
+    take(f"{take('I')[0]}d")
+    npair = take("I")[0]
+    take(f"{2 * npair}I")
+    text()
+    n_header = pos
+    size = {"O": 1 + 8 * (1 + n + 9 * P + npair), "M": 1 + 8 + 4 + 1 + 8, "C": 1 + 8 + 8 + 8 * n * n}
+    out = []
+    while chr(data[pos]) != "E":
+        tag = chr(data[pos])
+        out.append((tag, data[pos:pos + size[tag]]))
+        pos += size[tag]
+    return data[:n_header], out, data[pos:]
+
+
+def test_the_order_of_the_tags_does_not_matter(results_file, tmp_path):
+    """The C program writes its measurement records in blocks, the Ada program after every
+    step: the same records interleaved otherwise (each tag's records in their order, runs of
+    random lengths) read as the same Result."""
+    header, records, end = _records(results_file.read_bytes())
+    by_tag = {t: [r for tag, r in records if tag == t] for t in "OMC"}
+    rng = np.random.default_rng(5)
+    mixed = []
+    while any(by_tag.values()):
+        for t in "OMC":
+            k = int(rng.integers(0, 8))
+            mixed.extend(by_tag[t][:k])
+            del by_tag[t][:k]
+    other = tmp_path / "mixed.bin"
+    other.write_bytes(header + b"".join(mixed) + end)
+    a, b = read_binary(results_file).dataset, read_binary(other).dataset
+    assert list(a.data_vars) == list(b.data_vars)
+    for name in a.data_vars:
+        x, y = a[name].values, b[name].values
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert (x == y).all() if x.dtype == object else np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+    assert isinstance(b["meas_sensor"].values[0], str)

@@ -10,7 +10,8 @@ header
     measurements x (str name, str sensor, str target), f64 start, f64 end,
     u32 requested covariance times, that many f64, u32 kept pairs, pairs x
     (u32 i, u32 j), str mission facts (JSON, lincov.results.facts.MissionFacts).
-records, each introduced by one tag byte
+records, each introduced by one tag byte, the tags in any order (the records of
+one tag in time order; a C program writes its measurement records in blocks)
     ``O`` output: f64 t, n x f64 variance, per platform r, v, a (9 x f64),
     one f64 per kept pair E[i, j];
     ``M`` measurement log: f64 t, u32 measurement, u8 taken, f64 residual sigma;

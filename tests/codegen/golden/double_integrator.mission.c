@@ -258,11 +258,22 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
 }
 
 static uint64_t n_meas_records;
+/* measurement records wait in a buffer of their own and go to the file in blocks, between
+ * the other records (the reader gathers the records of each tag: long runs read fastest) */
+static unsigned char meas_buf[22 * 32768];
+static size_t meas_len;
+static void flush_measurements(void)
+{
+    if (meas_len) put_bytes(meas_buf, meas_len);
+    meas_len = 0;
+}
 static void log_measurement(double t, int meas, int taken, double residual_sigma)
 {
-    unsigned char r[22]; /* 'M', f64 t, u32 measurement, u8 taken, f64 residual sigma */
+    unsigned char *r; /* 'M', f64 t, u32 measurement, u8 taken, f64 residual sigma */
+    if (meas_len + 22 > sizeof meas_buf) flush_measurements();
+    r = meas_buf + meas_len;
     r[0] = 'M'; le_f64(r + 1, t); le_u32(r + 9, (uint32_t)meas); r[13] = (unsigned char)taken; le_f64(r + 14, residual_sigma);
-    put_bytes(r, sizeof r);
+    meas_len += 22;
     ++n_meas_records;
 }
 
@@ -429,6 +440,7 @@ static void numerical_failure(double t, int state)
             t, group_name[state_group[state]], state_name[state]);
     /* the records so far are the run up to the last good output time: keep them, flagged */
     if (results_file) {
+        flush_measurements();
         put_u8('F');
         put_f64(t);
         put_u32((uint32_t)state);
@@ -576,6 +588,7 @@ int main(int argc, char **argv)
         if ((k + 1) % report == 0) { fprintf(stderr, "progress %.4f\n", (double)(k + 1) / (double)(n_grid - 1)); fflush(stderr); }
     }
     (void)last_out;
+    flush_measurements();
     put_u8('E');
     put_u64(n_output_records);
     put_u64(n_meas_records);
