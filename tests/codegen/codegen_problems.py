@@ -101,6 +101,34 @@ def double_integrator(update="joseph", integrator="rk4", phases=None) -> Problem
     )
 
 
+def static_states(read: bool, update="joseph", integrator="rk4") -> Problem:
+    """A cart whose position, a state with no dynamics and no noise, and velocity are
+    states 0, 1, 2 (the inactive state between two active ones: rk4 visits the active
+    rows 0 and 2, codegen/sparsity.active_runs).  ``read``: state 1 is a random-constant
+    acceleration bias, v' = b (F reads the inactive column); else a constant range bias
+    of the measurement alone (E's row 1 is mirrored after each step).  Q = q on v, a
+    position fix with the bias in it and a velocity fix."""
+    states = (State("cart.x", "m"), State("cart.b", "m/s^2" if read else "m"), State("cart.v", "m/s"))
+    groups = (StateGroup("cart.x", 0, 1, "cart", "x"), StateGroup("cart.b", 1, 2, "cart", "b"),
+              StateGroup("cart.v", 2, 3, "cart", "v"))
+    F = (Block(0, 2, M([[1]]), True, "cart.x kinematics dx/dt = v"),
+         Block(2, 1, M([[1]]), True, "cart.v driven by the bias dv/dt = b")) if read else (
+        Block(0, 2, M([[1]]), True, "cart.x kinematics dx/dt = v"),
+        Block(2, 2, M([[-0.02]]), True, "cart.v drag"))
+    Q = (Block(2, 2, M([[3e-4]]), True, "cart.v white acceleration"),)
+    meas = (Measurement("cart.fix", "cart.fix", "", 0, ((0, sp.Integer(1)), (1, sp.Integer(0 if read else 1))),
+                        sp.Float(0.5)),
+            Measurement("cart.speed", "cart.speed", "", 1, ((2, sp.Integer(1)),), sp.Float(0.01)))
+    P0 = np.array([[50.0, 1.0, 0.5], [1.0, 4.0, 0.2], [0.5, 0.2, 1.0]])
+    return Problem(
+        name="static_states", states=states, groups=groups, bodies=(), trajectories=(), signals=(),
+        F=F, Q=Q, schedules=(Schedule("cart.fix", 0.25), Schedule("cart.speed", 0.5, off=((30.0, 50.0),))),
+        measurements=meas,
+        simulation=sim(90.0, 1.5, update=update, integrator=integrator, covariance_times=(45.0, 90.0)),
+        P0=P0,
+    )
+
+
 def consider_underweight(update="shepperd", integrator="rk4") -> Problem:
     """A random constant bias (consider) added to a Gauss-Markov position, with 30 %
     underweighting: w_hat of the consider state zeroed (SEMANTICS.md)."""

@@ -31,6 +31,10 @@ CASES = {
     # inertial and body-fixed tables, time-varying Q
     "tabulated-joseph-rk4": lambda: P.tabulated("joseph", "rk4"),
     "tabulated-optimal-stm": lambda: P.tabulated("optimal", "stm"),
+    # states with no row in F or Q between active ones (rk4 visits the active rows only):
+    # a random-constant bias that F reads, and a measurement bias that only the update touches
+    "static-read-joseph-rk4": lambda: P.static_states(True, "joseph", "rk4"),
+    "static-mirrored-shepperd-rk4": lambda: P.static_states(False, "shepperd", "rk4"),
     # the engine's own test Problems
     "engine-oscillator-rk4": lambda: EP.oscillator(),
     "engine-oscillator-stm": lambda: EP.oscillator(integrator="stm"),

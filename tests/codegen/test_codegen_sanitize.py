@@ -41,6 +41,7 @@ CASES = {
     "tabulated-stm": lambda: P.tabulated("optimal", "stm"),
     "consider-shepperd": lambda: P.consider_underweight("shepperd", "rk4"),
     "double_integrator-reduced-stm": lambda: P.double_integrator("reduced", "stm"),
+    "static-read": lambda: P.static_states(True),  # rk4 over split runs of active states
 }
 
 
