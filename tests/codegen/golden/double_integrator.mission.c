@@ -214,47 +214,250 @@ static void propagate(double t0, double t1)
     }
 }
 
-/* ---- scalar measurement update ---- */
-static double U[N], wh[N];
+/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md "Blocked updates") ---- */
+#define NBLOCK 8 /* updates a block (lincov.model.blocking) */
+static double blk_g[NBLOCK][N];
+static double blk_s[NBLOCK][NBLOCK];
+static double blk_l[NBLOCK][NBLOCK];
+static double blk_sh[NBLOCK][NBLOCK];
+static double blk_a[NBLOCK];
+static double blk_m[NBLOCK][N];
+static double blk_cf[NBLOCK][NBLOCK];
+static double blk_ci[NBLOCK][NBLOCK];
+static double blk_t[NBLOCK][NBLOCK];
+static int blk_p; /* deferred updates */
 static int lower_stale; /* updates write the upper triangle of E only */
-/* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero entries of b:
- * U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
+static void update_flush(void);
+/* lincov C runtime, rank_k.c: the rank-k product of a blocked update; needs N.
+ * Pasted into every mission.c with measurements by lincov/codegen/c.py (the program stays one file). */
+/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for j >= i (SEMANTICS.md "Blocked updates"), in tiles of
+ * 4 rows x 32 columns whose sums stay in registers over the p terms, so A is read and written once
+ * a block.  A tile starts at a multiple of 32 and may write entries left of the diagonal: those lie
+ * in the lower triangle, which the program mirrors from the upper one before it is read.  For each
+ * entry the terms are added in the order l = 0, 1, ..., p-1 (every path below, so GNU C's vector
+ * types, used where the CPU has wide vectors, and the plain C99 loops give the same numbers, bit
+ * for bit). */
+static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0)
+{
+    int j, l;
+    for (j = j0; j < N; ++j) {
+        double s = A[i][j];
+        for (l = 0; l < p; ++l) s += G[l][i] * M[l][j];
+        A[i][j] = s;
+    }
+}
+#if defined(__GNUC__) && (defined(__AVX__) || defined(__aarch64__))
+/* eight doubles, at any address of a double, that may alias them */
+typedef double rank_k_vec __attribute__((vector_size(64), aligned(8), may_alias));
+#define RK_AT(a, i, j) (*(rank_k_vec *)&(a)[i][j])
+static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j)
+{
+    rank_k_vec s00 = RK_AT(A, i, j), s01 = RK_AT(A, i, j + 8), s02 = RK_AT(A, i, j + 16), s03 = RK_AT(A, i, j + 24);
+    rank_k_vec s10 = RK_AT(A, i + 1, j), s11 = RK_AT(A, i + 1, j + 8), s12 = RK_AT(A, i + 1, j + 16), s13 = RK_AT(A, i + 1, j + 24);
+    rank_k_vec s20 = RK_AT(A, i + 2, j), s21 = RK_AT(A, i + 2, j + 8), s22 = RK_AT(A, i + 2, j + 16), s23 = RK_AT(A, i + 2, j + 24);
+    rank_k_vec s30 = RK_AT(A, i + 3, j), s31 = RK_AT(A, i + 3, j + 8), s32 = RK_AT(A, i + 3, j + 16), s33 = RK_AT(A, i + 3, j + 24);
+    int l;
+    for (l = 0; l < p; ++l) {
+        const rank_k_vec m0 = RK_AT(M, l, j), m1 = RK_AT(M, l, j + 8), m2 = RK_AT(M, l, j + 16), m3 = RK_AT(M, l, j + 24);
+        const double x0 = G[l][i], x1 = G[l][i + 1], x2 = G[l][i + 2], x3 = G[l][i + 3];
+        s00 += x0 * m0; s01 += x0 * m1; s02 += x0 * m2; s03 += x0 * m3;
+        s10 += x1 * m0; s11 += x1 * m1; s12 += x1 * m2; s13 += x1 * m3;
+        s20 += x2 * m0; s21 += x2 * m1; s22 += x2 * m2; s23 += x2 * m3;
+        s30 += x3 * m0; s31 += x3 * m1; s32 += x3 * m2; s33 += x3 * m3;
+    }
+    RK_AT(A, i, j) = s00; RK_AT(A, i, j + 8) = s01; RK_AT(A, i, j + 16) = s02; RK_AT(A, i, j + 24) = s03;
+    RK_AT(A, i + 1, j) = s10; RK_AT(A, i + 1, j + 8) = s11; RK_AT(A, i + 1, j + 16) = s12; RK_AT(A, i + 1, j + 24) = s13;
+    RK_AT(A, i + 2, j) = s20; RK_AT(A, i + 2, j + 8) = s21; RK_AT(A, i + 2, j + 16) = s22; RK_AT(A, i + 2, j + 24) = s23;
+    RK_AT(A, i + 3, j) = s30; RK_AT(A, i + 3, j + 8) = s31; RK_AT(A, i + 3, j + 16) = s32; RK_AT(A, i + 3, j + 24) = s33;
+}
+#undef RK_AT
+#else
+static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j)
+{
+    double s[32];
+    int r, k, l;
+    for (r = 0; r < 4; ++r) {
+        for (k = 0; k < 32; ++k) s[k] = A[i + r][j + k];
+        for (l = 0; l < p; ++l) {
+            const double x = G[l][i + r];
+            for (k = 0; k < 32; ++k) s[k] += x * M[l][j + k];
+        }
+        for (k = 0; k < 32; ++k) A[i + r][j + k] = s[k];
+    }
+}
+#endif
+static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N])
+{
+    const int full = N - N % 32; /* columns in whole tiles */
+    int i, j, r;
+    for (i = 0; i + 4 <= N; i += 4) {
+        for (j = i - i % 32; j < full; j += 32) rank_k_tile(A, p, G, M, i, j);
+        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, i + r > full ? i + r : full);
+    }
+    for (; i < N; ++i) rank_k_row(A, p, G, M, i, i);
+}
+/* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
+ * E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
 static double update(const int *idx, const double *b, int nb, double alpha2)
 {
-    int i, j, l;
-    double s2 = 0.0;
+    int i, l, m, q;
+    double s2;
     double kd;
+    double x;
     int c;
-    double kh;
-    /* U = E b from the upper triangle of E (the lower one is mirrored once per step) */
-    for (i = 0; i < N; ++i)
-        U[i] = 0.0;
-    for (l = 0; l < nb; ++l) {
-        c = idx[l];
-        for (i = 0; i < c + 1; ++i)
-            U[i] += E[i][c] * b[l];
-        for (i = c + 1; i < N; ++i)
-            U[i] += E[c][i] * b[l];
+    int again;
+    double y;
+    again = 1;
+    while (again) {
+        again = 0;
+        /* g = E_0 b from the upper triangle of E (the block's start: E is not yet updated) */
+        for (i = 0; i < N; ++i)
+            blk_g[blk_p][i] = 0.0;
+        for (q = 0; q < nb; ++q) {
+            c = idx[q];
+            for (i = 0; i < c + 1; ++i)
+                blk_g[blk_p][i] += E[i][c] * b[q];
+            for (i = c + 1; i < N; ++i)
+                blk_g[blk_p][i] += E[c][i] * b[q];
+        }
+        /* S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p */
+        for (l = 0; l < blk_p + 1; ++l) {
+            x = 0.0;
+            for (q = 0; q < nb; ++q)
+                x += blk_g[l][idx[q]] * b[q];
+            blk_s[l][blk_p] = x;
+            blk_s[blk_p][l] = x;
+        }
+        s2 = 0.0;
+        /* row p of M = S + diag(alpha2) = C C' (Cholesky, C lower) and of C^-1; the pivot is */
+        /* k_p = s2_p + alpha2_p, and s2_p = C[p][p] (C^-1[p] . S[:, p]) (Gaussian elimination) */
+        for (l = 0; l < blk_p; ++l) {
+            x = blk_s[blk_p][l];
+            for (m = 0; m < l; ++m)
+                x -= blk_cf[blk_p][m] * blk_cf[l][m];
+            blk_cf[blk_p][l] = x / blk_cf[l][l];
+        }
+        kd = blk_s[blk_p][blk_p] + alpha2;
+        for (m = 0; m < blk_p; ++m)
+            kd -= blk_cf[blk_p][m] * blk_cf[blk_p][m];
+        if (kd > 0.0) {
+            y = sqrt(kd);
+            blk_cf[blk_p][blk_p] = y;
+            blk_ci[blk_p][blk_p] = 1.0 / y;
+            for (l = 0; l < blk_p; ++l) {
+                x = 0.0;
+                for (m = l; m < blk_p; ++m)
+                    x += blk_cf[blk_p][m] * blk_ci[m][l];
+                blk_ci[blk_p][l] = (0.0 - x) / y;
+            }
+            for (l = 0; l < blk_p + 1; ++l)
+                s2 += blk_ci[blk_p][l] * blk_s[l][blk_p];
+            s2 = s2 * y;
+        } else {
+            s2 = kd - alpha2;
+        }
+        if (!(blk_p == 0) && blk_s[blk_p][blk_p] > 100.0 * s2) {
+            /* E shrank too far in b's direction within the block: apply the block first */
+            update_flush();
+            again = 1;
+        }
     }
-    for (l = 0; l < nb; ++l)
-        s2 += b[l] * U[idx[l]];
     kd = s2 + alpha2;
     if (!(kd > 0.0)) {
         /* U = 0: every form leaves E unchanged */
         return (s2 > 0.0 ? sqrt(s2) : 0.0);
     }
+    blk_a[blk_p] = alpha2;
+    blk_p = blk_p + 1;
     lower_stale = 1;
-    /* underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0 */
-    kh = (1.0 + 0.0) * s2 + alpha2;
-    for (i = 0; i < N; ++i)
-        wh[i] = U[i] / kh;
-    /* Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat' */
-    /*       = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2) */
-    for (i = 0; i < N; ++i) {
-        for (j = i; j < N; ++j)
-            E[i][j] = E[i][j] - wh[i] * U[j] - U[i] * wh[j] + kd * wh[i] * wh[j];
+    if (blk_p == NBLOCK) {
+        update_flush();
     }
     return (s2 > 0.0 ? sqrt(s2) : 0.0);
+}
+/* the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates") */
+static void update_flush(void)
+{
+    int i, j, l, m, q, r;
+    double x;
+    double y;
+    int ok;
+    if (!(blk_p == 0)) {
+        /* Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic) */
+        for (q = 0; q < blk_p; ++q) {
+            for (r = 0; r < blk_p; ++r)
+                blk_sh[q][r] = blk_s[q][r];
+            blk_sh[q][q] += blk_a[q];
+        }
+        for (q = 0; q < blk_p; ++q) {
+            for (m = 0; m < blk_p; ++m)
+                blk_t[q][m] = 0.0;
+            for (r = 0; r < q + 1; ++r) {
+                x = blk_ci[q][r];
+                for (m = 0; m < blk_p; ++m)
+                    blk_t[q][m] += x * blk_sh[r][m];
+            }
+        }
+        for (q = 0; q < blk_p; ++q) {
+            for (m = 0; m < blk_p; ++m) {
+                x = 0.0;
+                for (r = 0; r < m + 1; ++r)
+                    x += blk_t[q][r] * blk_ci[m][r];
+                blk_l[q][m] = (q == m ? 2.0 : 0.0) - x;
+            }
+        }
+        /* Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G: */
+        /* Joseph's product of the block, first-order insensitive to rounding in C^-1 */
+        ok = 1;
+        for (j = 0; j < blk_p; ++j) {
+            x = blk_l[j][j];
+            for (m = 0; m < j; ++m)
+                x -= blk_l[j][m] * blk_l[j][m];
+            if (x > 0.0) {
+                x = sqrt(x);
+                blk_l[j][j] = x;
+                for (i = j + 1; i < blk_p; ++i) {
+                    y = blk_l[i][j];
+                    for (m = 0; m < j; ++m)
+                        y -= blk_l[i][m] * blk_l[j][m];
+                    blk_l[i][j] = y / x;
+                }
+            } else {
+                ok = 0;
+            }
+        }
+        /* Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G) */
+        for (q = 0; q < blk_p; ++q) {
+            for (m = 0; m < blk_p; ++m)
+                blk_sh[q][m] = 0.0;
+            if (ok) {
+                for (r = q; r < blk_p; ++r) {
+                    x = blk_l[r][q];
+                    for (m = 0; m < r + 1; ++m)
+                        blk_sh[q][m] += x * blk_ci[r][m];
+                }
+            } else {
+                for (m = 0; m < q + 1; ++m)
+                    blk_sh[q][m] = blk_ci[q][m];
+            }
+        }
+        /* M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product) */
+        for (l = 0; l < blk_p; ++l) {
+            for (j = 0; j < N; ++j)
+                blk_m[l][j] = 0.0;
+            for (m = 0; m < blk_p; ++m) {
+                x = blk_sh[l][m];
+                for (j = 0; j < N; ++j)
+                    blk_m[l][j] += x * blk_g[m][j];
+            }
+        }
+        for (l = 0; l < blk_p; ++l) {
+            for (j = 0; j < N; ++j)
+                blk_g[l][j] = 0.0 - blk_m[l][j];
+        }
+        rank_k_upper(E, blk_p, blk_m, blk_g);
+        blk_p = 0;
+    }
 }
 
 static uint64_t n_meas_records;
@@ -582,6 +785,7 @@ int main(int argc, char **argv)
         double t0 = grid[k], t1 = grid[k + 1];
         propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */
         measurements_at(t1);
+        update_flush(); /* the last block of the time */
         if (lower_stale) { mirror(E); lower_stale = 0; } /* E <- symmetric again */
         output_at(t1); /* every step */
         while (c < NCOV && cov_step[c] == k + 1) { covariance_at(t1, k + 1); ++c; }

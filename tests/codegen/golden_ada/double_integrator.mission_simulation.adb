@@ -160,53 +160,201 @@ package body Mission_Simulation is
 
    --  ---- scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero
    --  entries of b only: U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2)
-   U : Real_Array (1 .. N) := (others => 0.0);
-   Wh : Real_Array (1 .. N) := (others => 0.0);
+   --  deferred and applied in blocks (SEMANTICS.md "Blocked updates")
+   N_Block : constant := 8;  --  updates a block (lincov.model.blocking)
+   Blk_G : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
+   Blk_S : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_L : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_Sh : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_A : Real_Array (1 .. N_Block) := (others => 0.0);
+   Blk_M : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
+   Blk_Cf : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_Ci : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_T : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
+   Blk_P : Positive := 1;  --  deferred updates + 1
    Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only
-   --  scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md) through the non-zero entries of b:
-   --  U = E b; s2 = b' U; k = s2 + alpha2; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)
+   procedure Update_Flush;
+   --  scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
+   --  E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)
    function Update (Idx : Index_Array; B : Real_Array; Alpha2 : Long_Float) return Long_Float is
-      S2 : Long_Float := 0.0;
+      S2 : Long_Float;
       Kd : Long_Float;
+      X : Long_Float;
       C : Positive;
-      Kh : Long_Float;
+      Again : Boolean;
+      Y : Long_Float;
    begin
-      --  U = E b from the upper triangle of E (the lower one is mirrored once per step)
-      for I in 1 .. N loop
-         U (I) := 0.0;
-      end loop;
-      for L in 1 .. Idx'Length loop
-         C := Idx (L);
-         for I in 1 .. C loop
-            U (I) := U (I) + E (I, C) * B (L);
+      Again := True;
+      while Again loop
+         Again := False;
+         --  g = E_0 b from the upper triangle of E (the block's start: E is not yet updated)
+         for I in 1 .. N loop
+            Blk_G (Blk_P, I) := 0.0;
          end loop;
-         for I in C + 1 .. N loop
-            U (I) := U (I) + E (C, I) * B (L);
+         for Q in 1 .. Idx'Length loop
+            C := Idx (Q);
+            for I in 1 .. C loop
+               Blk_G (Blk_P, I) := Blk_G (Blk_P, I) + E (I, C) * B (Q);
+            end loop;
+            for I in C + 1 .. N loop
+               Blk_G (Blk_P, I) := Blk_G (Blk_P, I) + E (C, I) * B (Q);
+            end loop;
          end loop;
-      end loop;
-      for L in 1 .. Idx'Length loop
-         S2 := S2 + B (L) * U (Idx (L));
+         --  S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p
+         for L in 1 .. Blk_P loop
+            X := 0.0;
+            for Q in 1 .. Idx'Length loop
+               X := X + Blk_G (L, Idx (Q)) * B (Q);
+            end loop;
+            Blk_S (L, Blk_P) := X;
+            Blk_S (Blk_P, L) := X;
+         end loop;
+         S2 := 0.0;
+         --  row p of M = S + diag(alpha2) = C C' (Cholesky, C lower) and of C^-1; the pivot is
+         --  k_p = s2_p + alpha2_p, and s2_p = C[p][p] (C^-1[p] . S[:, p]) (Gaussian elimination)
+         for L in 1 .. Blk_P - 1 loop
+            X := Blk_S (Blk_P, L);
+            for M in 1 .. L - 1 loop
+               X := X - Blk_Cf (Blk_P, M) * Blk_Cf (L, M);
+            end loop;
+            Blk_Cf (Blk_P, L) := X / Blk_Cf (L, L);
+         end loop;
+         Kd := Blk_S (Blk_P, Blk_P) + Alpha2;
+         for M in 1 .. Blk_P - 1 loop
+            Kd := Kd - Blk_Cf (Blk_P, M) * Blk_Cf (Blk_P, M);
+         end loop;
+         if Kd > 0.0 then
+            Y := Sqrt (Kd);
+            Blk_Cf (Blk_P, Blk_P) := Y;
+            Blk_Ci (Blk_P, Blk_P) := 1.0 / Y;
+            for L in 1 .. Blk_P - 1 loop
+               X := 0.0;
+               for M in L .. Blk_P - 1 loop
+                  X := X + Blk_Cf (Blk_P, M) * Blk_Ci (M, L);
+               end loop;
+               Blk_Ci (Blk_P, L) := (0.0 - X) / Y;
+            end loop;
+            for L in 1 .. Blk_P loop
+               S2 := S2 + Blk_Ci (Blk_P, L) * Blk_S (L, Blk_P);
+            end loop;
+            S2 := S2 * Y;
+         else
+            S2 := Kd - Alpha2;
+         end if;
+         if not (Blk_P = 1) and then Blk_S (Blk_P, Blk_P) > 100.0 * S2 then
+            --  E shrank too far in b's direction within the block: apply the block first
+            Update_Flush;
+            Again := True;
+         end if;
       end loop;
       Kd := S2 + Alpha2;
       if not (Kd > 0.0) then
          --  U = 0: every form leaves E unchanged
          return (if S2 > 0.0 then Sqrt (S2) else 0.0);
       end if;
+      Blk_A (Blk_P) := Alpha2;
+      Blk_P := Blk_P + 1;
       Lower_Stale := True;
-      --  underweighted gain: w_hat = U / ((1 + beta) s2 + alpha2), w_hat[consider] = 0
-      Kh := (1.0 + 0.0) * S2 + Alpha2;
-      for I in 1 .. N loop
-         Wh (I) := U (I) / Kh;
-      end loop;
-      --  Joseph: E <- (I - w_hat b') E (I - w_hat b')' + alpha2 w_hat w_hat'
-      --        = E - w_hat U' - U w_hat' + (s2 + alpha2) w_hat w_hat'  (E b = U, b' E b = s2)
-      for I in 1 .. N loop
-         for J in I .. N loop
-            E (I, J) := E (I, J) - Wh (I) * U (J) - U (I) * Wh (J) + Kd * Wh (I) * Wh (J);
-         end loop;
-      end loop;
+      if Blk_P = N_Block + 1 then
+         Update_Flush;
+      end if;
       return (if S2 > 0.0 then Sqrt (S2) else 0.0);
    end Update;
+   --  the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates")
+   procedure Update_Flush is
+      X : Long_Float;
+      Y : Long_Float;
+      Ok : Boolean;
+   begin
+      if not (Blk_P = 1) then
+         --  Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic)
+         for Q in 1 .. Blk_P - 1 loop
+            for R in 1 .. Blk_P - 1 loop
+               Blk_Sh (Q, R) := Blk_S (Q, R);
+            end loop;
+            Blk_Sh (Q, Q) := Blk_Sh (Q, Q) + Blk_A (Q);
+         end loop;
+         for Q in 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               Blk_T (Q, M) := 0.0;
+            end loop;
+            for R in 1 .. Q loop
+               X := Blk_Ci (Q, R);
+               for M in 1 .. Blk_P - 1 loop
+                  Blk_T (Q, M) := Blk_T (Q, M) + X * Blk_Sh (R, M);
+               end loop;
+            end loop;
+         end loop;
+         for Q in 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               X := 0.0;
+               for R in 1 .. M loop
+                  X := X + Blk_T (Q, R) * Blk_Ci (M, R);
+               end loop;
+               Blk_L (Q, M) := (if Q = M then 2.0 else 0.0) - X;
+            end loop;
+         end loop;
+         --  Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G:
+         --  Joseph's product of the block, first-order insensitive to rounding in C^-1
+         Ok := True;
+         for J in 1 .. Blk_P - 1 loop
+            X := Blk_L (J, J);
+            for M in 1 .. J - 1 loop
+               X := X - Blk_L (J, M) * Blk_L (J, M);
+            end loop;
+            if X > 0.0 then
+               X := Sqrt (X);
+               Blk_L (J, J) := X;
+               for I in J + 1 .. Blk_P - 1 loop
+                  Y := Blk_L (I, J);
+                  for M in 1 .. J - 1 loop
+                     Y := Y - Blk_L (I, M) * Blk_L (J, M);
+                  end loop;
+                  Blk_L (I, J) := Y / X;
+               end loop;
+            else
+               Ok := False;
+            end if;
+         end loop;
+         --  Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G)
+         for Q in 1 .. Blk_P - 1 loop
+            for M in 1 .. Blk_P - 1 loop
+               Blk_Sh (Q, M) := 0.0;
+            end loop;
+            if Ok then
+               for R in Q .. Blk_P - 1 loop
+                  X := Blk_L (R, Q);
+                  for M in 1 .. R loop
+                     Blk_Sh (Q, M) := Blk_Sh (Q, M) + X * Blk_Ci (R, M);
+                  end loop;
+               end loop;
+            else
+               for M in 1 .. Q loop
+                  Blk_Sh (Q, M) := Blk_Ci (Q, M);
+               end loop;
+            end if;
+         end loop;
+         --  M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product)
+         for L in 1 .. Blk_P - 1 loop
+            for J in 1 .. N loop
+               Blk_M (L, J) := 0.0;
+            end loop;
+            for M in 1 .. Blk_P - 1 loop
+               X := Blk_Sh (L, M);
+               for J in 1 .. N loop
+                  Blk_M (L, J) := Blk_M (L, J) + X * Blk_G (M, J);
+               end loop;
+            end loop;
+         end loop;
+         for L in 1 .. Blk_P - 1 loop
+            for J in 1 .. N loop
+               Blk_G (L, J) := 0.0 - Blk_M (L, J);
+            end loop;
+         end loop;
+         Rank_K_Upper (E, Blk_P, Blk_M, Blk_G);
+         Blk_P := 1;
+      end if;
+   end Update_Flush;
 
    N_Meas_Records : Natural := 0;
    procedure Log_Measurement (T : Long_Float; Meas : Natural; Taken : Boolean; Residual_Sigma : Long_Float) is
@@ -420,6 +568,7 @@ package body Mission_Simulation is
          T1 := Grid (K + 1);
          Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1
          Measurements_At (T1);
+         Update_Flush;  --  the last block of the time
          if Lower_Stale then  --  E <- symmetric again
             Mirror (E);
             Lower_Stale := False;

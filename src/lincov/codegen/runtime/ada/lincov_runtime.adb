@@ -688,4 +688,49 @@ package body Lincov_Runtime is
    function Atan2 (Y, X : Long_Float) return Long_Float is
      (if X = 0.0 and then Y = 0.0 then 0.0 else Ada.Numerics.Long_Elementary_Functions.Arctan (Y, X));
 
+   procedure Rank_K_Upper (A : in out Matrix; Stop : Positive; G, M : Matrix) is
+      W : constant := 32;  --  columns a chunk, held in Acc over the terms (as the C runtime's rank_k.c)
+      N : constant Natural := A'Length (2);
+      Full : constant Natural := N - N mod W;
+      Acc : Real_Array (0 .. W - 1);
+      J : Positive;
+      X : Long_Float;
+      --  the language's checks are off in the loops (they kept GNAT from vectorizing them, 8x
+      --  slower); the shapes they rely on are checked once here
+      pragma Suppress (All_Checks);
+   begin
+      if A'First (1) /= 1 or else A'First (2) /= 1 or else A'Length (1) /= N
+        or else G'First (1) /= 1 or else G'First (2) /= 1 or else G'Length (2) /= N
+        or else M'First (1) /= 1 or else M'First (2) /= 1 or else M'Length (2) /= N
+        or else Stop - 1 > G'Length (1) or else Stop - 1 > M'Length (1)
+      then
+         raise Constraint_Error with "Rank_K_Upper: the matrices' shapes do not match";
+      end if;
+      for I in 1 .. N loop
+         J := ((I - 1) / W) * W + 1;
+         while J + W - 1 <= Full loop
+            for K in 0 .. W - 1 loop
+               Acc (K) := A (I, J + K);
+            end loop;
+            for L in 1 .. Stop - 1 loop
+               X := G (L, I);
+               for K in 0 .. W - 1 loop
+                  Acc (K) := Acc (K) + X * M (L, J + K);
+               end loop;
+            end loop;
+            for K in 0 .. W - 1 loop
+               A (I, J + K) := Acc (K);
+            end loop;
+            J := J + W;
+         end loop;
+         for K in Integer'Max (I, Full + 1) .. N loop
+            X := A (I, K);
+            for L in 1 .. Stop - 1 loop
+               X := X + G (L, I) * M (L, K);
+            end loop;
+            A (I, K) := X;
+         end loop;
+      end loop;
+   end Rank_K_Upper;
+
 end Lincov_Runtime;
