@@ -24,7 +24,7 @@ from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, bl
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
-from lincov.codegen.sparsity import DiagonalRun, component_tables, product_steps, q_steps
+from lincov.codegen.sparsity import DiagonalRun, active_runs, component_tables, inactive_read, product_steps, q_steps
 
 INDENT = "    "
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -188,7 +188,11 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add = L.append
     kinds = {p.kind for p in m.platforms}
     need_rotation = "fixed" in kinds or any(p.kind == "tabulated" and p.frame == "body_fixed" for p in m.platforms)
-    need_gravity = any(p.body >= 0 for p in m.platforms)
+    s_used = _specific_force_used(m)  # S = a - g(r) is computed for these platforms only
+    # the bodies some code reads: orbits, rotations and the gravity of a used S
+    body_read = sorted({p.body for k, p in enumerate(m.platforms) if p.body >= 0 and (
+        p.kind in ("orbiter", "fixed") or (p.kind == "tabulated" and p.frame == "body_fixed") or k in s_used)})
+    need_gravity = any(p.body >= 0 and (p.kind == "orbiter" or k in s_used) for k, p in enumerate(m.platforms))
     need_table = "tabulated" in kinds
     need_orbit = "orbiter" in kinds
     need_hermite = need_table or need_orbit
@@ -240,7 +244,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
     # ---- bodies and platforms
     add("/* ---- celestial bodies (thesis 2.1.1: single body at the inertial origin) ---- */")
     add("typedef struct { double mu, radius, w[3], j2; int j2_on; double pole[3]; } body_t;")
-    for b in (m.bodies[k] for k in sorted({p.body for p in m.platforms if p.body >= 0})):  # only referenced ones
+    for b in (m.bodies[k] for k in body_read):  # only referenced ones
         pole = [float(c) for c in body_pole(b.rotation)]
         j2_on = 1 if (b.gravity == "j2" and b.j2 != 0.0) else 0
         add(
@@ -260,8 +264,9 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add(_TABLE.strip("\n"))
     add("")
     add("/* ---- nominal signals: inertial r, v, a and specific force S = a - g(r) of every platform ---- */")
-    for p in m.platforms:
-        add(f"static double {p.name}_r[3], {p.name}_v[3], {p.name}_a[3], {p.name}_S[3]; /* {c_comment(p.kind)} */")
+    for k, p in enumerate(m.platforms):
+        s_decl = f", {p.name}_S[3]" if k in s_used or p.kind == "orbiter" else ""
+        add(f"static double {p.name}_r[3], {p.name}_v[3], {p.name}_a[3]{s_decl}; /* {c_comment(p.kind)} */")
     for p in m.platforms:
         if p.kind == "orbiter":
             add(f"static orbit_t orbit_{p.name};")
@@ -302,7 +307,12 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add("{")
     used = set()
     body_lines = []
-    for p in m.platforms:
+    rotated = sorted({p.body for p in m.platforms if p.kind == "fixed"})  # one R(t) per body, shared
+    for bi in rotated:
+        add(f"{INDENT}double R_{m.bodies[bi].name}[3][3]; /* body-fixed -> inertial of {c_comment(m.bodies[bi].name)} at t */")
+    for bi in rotated:
+        body_lines.append(f"{INDENT}body_to_inertial(&body_{m.bodies[bi].name}, t, R_{m.bodies[bi].name});")
+    for k, p in enumerate(m.platforms):
         nm = p.name
         if p.kind == "orbiter":
             body_lines.append(f"{INDENT}orbit_at(&orbit_{nm}, stage, t0, t1, t, {nm}_r, {nm}_v, {nm}_a, {nm}_S);")
@@ -332,14 +342,12 @@ def print_program(model: CodeModel, version: str = "") -> str:
         elif p.kind == "fixed":
             used.add("t")
             body_lines.append(f"{INDENT}/* {c_comment(nm)}: fixed on {c_comment(m.bodies[p.body].name)}: r = R(t) r_b, v = w x r, a = w x v */")
-            body_lines.append(f"{INDENT}{{")
-            body_lines.append(f"{INDENT}{INDENT}double R[3][3];")
-            body_lines.append(f"{INDENT}{INDENT}body_to_inertial({body_ref(p)}, t, R);")
-            body_lines.append(f"{INDENT}{INDENT}rotate(R, {nm}_rb, {nm}_r);")
-            body_lines.append(f"{INDENT}{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_r, {nm}_v);")
-            body_lines.append(f"{INDENT}{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_v, {nm}_a);")
-            body_lines.append(f"{INDENT}}}")
-        if p.kind != "orbiter":
+            body_lines.append(f"{INDENT}rotate(R_{m.bodies[p.body].name}, {nm}_rb, {nm}_r);")
+            body_lines.append(f"{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_r, {nm}_v);")
+            body_lines.append(f"{INDENT}cross(body_{m.bodies[p.body].name}.w, {nm}_v, {nm}_a);")
+        if p.kind != "orbiter" and k not in s_used:
+            body_lines.append(f"{INDENT}/* {c_comment(nm)}: its specific force S is not used */")
+        elif p.kind != "orbiter":
             # S = a - g(r)
             if p.body >= 0:
                 body_lines.append(f"{INDENT}{{")
@@ -420,7 +428,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
     if m.integrator != "rk4":
         del L[mul_start:]
 
-    # ---- Q added through its non-zero entries only
+    # ---- Q added through its non-zero entries only (stm: the step's Q0, Qm, Q1)
+    q_start = len(L)
     add("/* out += Q through the non-zero entries of Q only (symmetric: upper entries added twice) */")
     add("static void add_Q(double (*out)[N])")
     add("{")
@@ -444,22 +453,9 @@ def print_program(model: CodeModel, version: str = "") -> str:
     L.extend(q_lines)
     add("}")
     add("")
+    if m.integrator == "rk4":
+        del L[q_start:]
     add("#define TILE 32")
-    sum_start = len(L)
-    add("/* out = A + A', by 32 x 32 tiles so that the transposed reads stay in cache;")
-    add(" * out is exactly symmetric */")
-    add("static void symmetric_sum(double (*A)[N], double (*out)[N])")
-    add("{")
-    add(f"{INDENT}int ib, jb, i, j;")
-    add(f"{INDENT}for (ib = 0; ib < N; ib += TILE)")
-    add(f"{INDENT}{INDENT}for (jb = ib; jb < N; jb += TILE) {{")
-    add(f"{INDENT}{INDENT}{INDENT}const int ie = ib + TILE < N ? ib + TILE : N, je = jb + TILE < N ? jb + TILE : N;")
-    add(f"{INDENT}{INDENT}{INDENT}for (i = ib; i < ie; ++i)")
-    add(f"{INDENT}{INDENT}{INDENT}{INDENT}for (j = (jb > i ? jb : i); j < je; ++j) out[i][j] = out[j][i] = A[i][j] + A[j][i];")
-    add(f"{INDENT}{INDENT}}}")
-    add("}")
-    if m.integrator != "rk4":
-        del L[sum_start:]
     if m.integrator == "stm" or m.measurements:
         add("/* A[j][i] = A[i][j] for j > i, by tiles: the lower triangle mirrors the upper one */")
         add("static void mirror(double (*A)[N])")
@@ -473,26 +469,18 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add(f"{INDENT}{INDENT}}}")
         add("}")
     add("")
-    lyap_start = len(L)
-    add("/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X:")
-    add(" * X F' = (F X)', so one block-structured product F X per derivative */")
-    add("static double FX[N][N];")
-    add("static void lyapunov(double (*A)[N], double (*out)[N])")
-    add("{")
-    add(f"{INDENT}mul_F(A, FX);")
-    add(f"{INDENT}symmetric_sum(FX, out);")
-    add(f"{INDENT}add_Q(out);")
-    add("}")
-    add("")
-    if m.integrator != "rk4":
-        del L[lyap_start:]
+    if m.integrator == "rk4":
+        active = active_runs(n, m.F_product, m.Q_blocks)
+        L.extend(_lyapunov_lines(m, active))
+        add("")
 
     # ---- propagation
     add("/* ---- covariance propagation over one step (SEMANTICS.md); every step below is")
     add(" * elementwise on symmetric matrices, so E stays exactly symmetric ---- */")
     if m.integrator == "rk4":
-        add("static double K[N][N], Kacc[N][N], X[N][N];")
-        L.extend(_STATEMENTS.function(rk4_propagate()))
+        if active:  # (F = 0 and Q = 0: E never changes)
+            add("static double Kacc[N][N], X[N][N];")
+        L.extend(_STATEMENTS.function(rk4_propagate(active, n, inactive_read(m, active))))
     else:
         comps = m.F_components
         comp_of, first, members = component_tables(n, comps)
@@ -536,9 +524,22 @@ def print_program(model: CodeModel, version: str = "") -> str:
         L.extend(_STATEMENTS.function(flush))
         add("")
         add("static uint64_t n_meas_records;")
+        add("/* measurement records wait in a buffer of their own and go to the file in blocks, between")
+        add(" * the other records (the reader gathers the records of each tag: long runs read fastest) */")
+        add("static unsigned char meas_buf[22 * 32768];")
+        add("static size_t meas_len;")
+        add("static void flush_measurements(void)")
+        add("{")
+        add(f"{INDENT}if (meas_len) put_bytes(meas_buf, meas_len);")
+        add(f"{INDENT}meas_len = 0;")
+        add("}")
         add("static void log_measurement(double t, int meas, int taken, double residual_sigma)")
         add("{")
-        add(f"{INDENT}put_u8('M'); put_f64(t); put_u32((uint32_t)meas); put_u8((unsigned)taken); put_f64(residual_sigma);")
+        add(f"{INDENT}unsigned char *r; /* 'M', f64 t, u32 measurement, u8 taken, f64 residual sigma */")
+        add(f"{INDENT}if (meas_len + 22 > sizeof meas_buf) flush_measurements();")
+        add(f"{INDENT}r = meas_buf + meas_len;")
+        add(f"{INDENT}r[0] = 'M'; le_f64(r + 1, t); le_u32(r + 9, (uint32_t)meas); r[13] = (unsigned char)taken; le_f64(r + 14, residual_sigma);")
+        add(f"{INDENT}meas_len += 22;")
         add(f"{INDENT}++n_meas_records;")
         add("}")
         add("")
@@ -594,6 +595,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}        t, group_name[state_group[state]], state_name[state]);")
     add(f"{INDENT}/* the records so far are the run up to the last good output time: keep them, flagged */")
     add(f"{INDENT}if (results_file) {{")
+    if m.measurements:
+        add(f"{INDENT}{INDENT}flush_measurements();")
     add(f"{INDENT}{INDENT}put_u8('F');")
     add(f"{INDENT}{INDENT}put_f64(t);")
     add(f"{INDENT}{INDENT}put_u32((uint32_t)state);")
@@ -815,6 +818,8 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}{INDENT}if ((k + 1) % report == 0) {{ fprintf(stderr, \"progress %.4f\\n\", (double)(k + 1) / (double)(n_grid - 1)); fflush(stderr); }}")
     add(f"{INDENT}}}")
     add(f"{INDENT}(void)last_out;")
+    if m.measurements:
+        add(f"{INDENT}flush_measurements();")
     add(f"{INDENT}put_u8('E');")
     add(f"{INDENT}put_u64(n_output_records);")
     add(f"{INDENT}put_u64({'n_meas_records' if m.measurements else '0'});")
@@ -834,6 +839,88 @@ def print_program(model: CodeModel, version: str = "") -> str:
 
 #: C spelling of the pointer table of each quantity of the platforms' nominal signals
 _SIGNAL_TABLE = {"r": "r_of", "v": "v_of", "a": "a_of", "S": "S_of"}
+
+
+def _specific_force_used(m: CodeModel) -> set[int]:
+    """The platforms whose specific force S = a - g(r) some expression reads: an
+    S signal in F or Q, or (any platform) an S slot of a measurement form."""
+    if any("S" in q for f in m.forms for q in f.slot_quantities()):
+        return set(range(len(m.platforms)))
+    used = set()
+    for blk in (*m.F_blocks, *m.Q_blocks):
+        for en in blk.entries:
+            for sym in getattr(en.expr, "free_symbols", ()):
+                ref = m.signals.get(sym)
+                if ref is not None and ref.quantity == "S":
+                    used.add(ref.platform)
+    return used
+
+
+def _transpose_lines(rows: tuple[int, int], cols: tuple[int, int]) -> list[str]:
+    """FXT[i][j] = FX[j][i] for i in ``rows`` and j in ``cols`` (``(first, stop)``): four
+    columns at a time along each row (four contiguous stores, four loads from four rows of
+    FX), the last columns one by one; every bound a constant.  (Measured on B2 with GCC
+    -O3 -march=native -mprefer-vector-width=512: 12% faster over the whole program than
+    4 x 4 tiles through a local, which over few rows GCC unrolls into a spilling shuffle net.)"""
+    (r0, r1), (c0, c1) = rows, cols
+    c4 = c0 + (c1 - c0) // 4 * 4
+    out = [f"{INDENT}/* FXT = FX' on the rows {r0}..{r1 - 1} and columns {c0}..{c1 - 1} */"]
+    if c4 > c0:
+        out += [f"{INDENT}for (jb = {c0}; jb < {c4}; jb += 4)",
+                f"{INDENT}{INDENT}for (i = {r0}; i < {r1}; ++i) {{",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb] = FX[jb][i];",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 1] = FX[jb + 1][i];",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 2] = FX[jb + 2][i];",
+                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 3] = FX[jb + 3][i];",
+                f"{INDENT}{INDENT}}}"]
+    if c4 < c1:
+        out.append(f"{INDENT}for (j = {c4}; j < {c1}; ++j) for (i = {r0}; i < {r1}; ++i) FXT[i][j] = FX[j][i];")
+    return out
+
+
+def _lyapunov_lines(m: CodeModel, active) -> list[str]:
+    """``lyapunov(A)``: FX = F A + Q/2 (half of each Q entry at (i, j) and (j, i)) and
+    FXT = FX' on the columns of the ``active`` runs, so that f(A) = F A + A F' + Q = FX + FXT
+    for symmetric A, an exactly symmetric sum (routines.rk4_propagate)."""
+    written = {r.row for pb in m.F_product for r in pb.rows}
+    zero = [i for a, b in active for i in range(a, b) if i not in written]
+    out = [
+        "/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',",
+        " * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and",
+        " * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states",
+        f" * (rows of F or Q not all zero: {', '.join(f'{a}..{b - 1}' for a, b in active) or 'none'}): FXT is",
+        " * written on their columns only (in the rows the step reads), zero elsewhere */",
+        "static double FX[N][N], FXT[N][N];" if active else "static double FX[N][N];",
+    ]
+    out += ["static void lyapunov(double (*A)[N])", "{"]
+    body = []
+    for i in zero:  # a row of Q but not of F: mul_F leaves it alone
+        body.append(f"{INDENT}for (j = 0; j < N; ++j) FX[{i}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+    for blk in m.Q_blocks:
+        body.append(f"{INDENT}/* {_range_label(blk, 'Q')} */")
+        for en in q_steps(blk.entries):
+            if isinstance(en, DiagonalRun):
+                body.append(f"{INDENT}for (i = {en.first}; i < {en.stop}; ++i) FX[i][i] += 0.5 * Q[i][i];")
+            elif en.row == en.col:
+                body.append(f"{INDENT}FX[{en.row}][{en.row}] += 0.5 * Q[{en.row}][{en.row}];")
+            else:
+                body.append(f"{INDENT}FX[{en.row}][{en.col}] += 0.5 * Q[{en.row}][{en.col}]; "
+                            f"FX[{en.col}][{en.row}] += 0.5 * Q[{en.row}][{en.col}];")
+    # FXT is read in the rows the step visits (routines.rk4_propagate): the active ones, or
+    # every row when F reads an inactive state's column
+    rows = ((0, m.n),) if inactive_read(m, active) else active
+    for r in rows:
+        for c in active:
+            body.extend(_transpose_lines(r, c))
+    text = "\n".join(body)
+    code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)  # without the comments: which loop variables are used
+    ints = [v for v in ("i", "j", "jb") if re.search(rf"\b{v}\b", code)]
+    if ints:
+        out.append(f"{INDENT}int {', '.join(ints)};")
+    out.append(f"{INDENT}mul_F(A, FX);")
+    out.extend(body)
+    out.append("}")
+    return out
 
 
 def _int_table(name: str, rows: list[list[int]]) -> str:
