@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pytest
 
+from extended_reference import joseph_extended, precise_measurements
 from lincov.codegen import statements as st
 from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.engine.updates import ScalarUpdate
@@ -335,20 +336,10 @@ def test_rk4_step_visits_only_the_active_states():
     NumPy RK4 (the entries among 2, 5, 6 must come out unchanged)."""
     from lincov.codegen.sparsity import active_runs, inactive_runs
 
-    rng = np.random.default_rng(8)
-    n = 7
-    act = [0, 1, 3, 4]
-    F0, F1 = np.zeros((n, n)), np.zeros((n, n))
-    F0[np.ix_(act, act)] = rng.normal(size=(4, 4))
-    F1[np.ix_(act, act)] = rng.normal(size=(4, 4)) * 0.1
+    F0, F1, Q, E0 = _active_states_case(8, (1, 3))
     F0[4, 5] = 1.0
-    Q = np.zeros((n, n))
-    Q[1, 1], Q[3, 3], Q[1, 3] = 0.5, 0.2, 0.1
-    Q[3, 1] = Q[1, 3]
-    G = rng.normal(size=(n, n))
     runs = ((0, 2), (3, 5))
-    assert inactive_runs(n, runs) == ((2, 3), (5, 7))
-    E0 = G @ G.T
+    assert inactive_runs(7, runs) == ((2, 3), (5, 7))
     _rk4_case(F0, F1, Q, E0, 0.3, 0.45, runs, inactive_read=True)
 
 
@@ -356,17 +347,25 @@ def test_rk4_step_mirrors_the_inactive_rows():
     """As above without F reading an inactive column: the stages visit the active rows only
     and E's inactive rows are mirrored from its active ones after the step.  Reference: the
     whole-matrix NumPy RK4."""
-    rng = np.random.default_rng(9)
+    F0, F1, Q, E0 = _active_states_case(9, (0, 4))
+    _rk4_case(F0, F1, Q, E0, 0.3, 0.45, ((0, 2), (3, 5)), inactive_read=False)
+
+
+def _active_states_case(seed: int, q: tuple[int, int]):
+    """F(t) = F0 + t F1 on states 0, 1, 3, 4 of 7 (2, 5 and 6 have no row), Q with 0.5 and 0.2 on
+    the diagonal at ``q`` and 0.1 between them, a random PSD E0."""
+    rng = np.random.default_rng(seed)
     n = 7
     act = [0, 1, 3, 4]
     F0, F1 = np.zeros((n, n)), np.zeros((n, n))
     F0[np.ix_(act, act)] = rng.normal(size=(4, 4))
     F1[np.ix_(act, act)] = rng.normal(size=(4, 4)) * 0.1
     Q = np.zeros((n, n))
-    Q[0, 0], Q[4, 4], Q[0, 4] = 0.5, 0.2, 0.1
-    Q[4, 0] = Q[0, 4]
+    a, b = q
+    Q[a, a], Q[b, b], Q[a, b] = 0.5, 0.2, 0.1
+    Q[b, a] = Q[a, b]
     G = rng.normal(size=(n, n))
-    _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45, ((0, 2), (3, 5)), inactive_read=False)
+    return F0, F1, Q, G @ G.T
 
 
 def test_active_runs_of_F_and_Q_rows():
@@ -426,45 +425,18 @@ def test_stm_step_against_van_loan(dt):
     np.testing.assert_allclose(env["Phi"], Phi, rtol=1e-10, atol=1e-13)
 
 
-def _joseph_extended(E, updates):
-    """The sequential Joseph form (thesis 2.3.2) in extended precision (np.longdouble), dense: the
-    reference where rounding is amplified (precise measurements meeting a large prior)."""
-    E = np.asarray(E, dtype=np.longdouble)
-    n = E.shape[0]
-    s2s = []
-    for idx, b, a in updates:
-        bb = np.zeros(n, dtype=np.longdouble)
-        bb[idx] = b
-        U = E @ bb
-        s2 = bb @ U
-        w = U / (s2 + a)
-        A = np.eye(n, dtype=np.longdouble) - np.outer(w, bb)
-        E = A @ E @ A.T + a * np.outer(w, w)
-        E = (E + E.T) / 2
-        s2s.append(s2)
-    return E.astype(float), np.asarray(s2s, dtype=float)
-
-
 @pytest.mark.parametrize("seed", range(4))
 def test_blocked_update_with_precise_measurements_against_extended_precision(seed):
     """The programs' block without underweighting (block_kind "kalman": Cholesky of
     S + diag(alpha2), the change as -H'H) where rounding is amplified: a prior 1e4 times the
     unit-scaled sensitivities meets variances of 1e-6 .. 1e-3, 120 updates at one time in blocks
-    of 16.  Reference: the sequential Joseph form in extended precision, written above.  Measured:
+    of 16.  Reference: the sequential Joseph form in extended precision (tests/extended_reference.py).  Measured:
     1.9e-10 .. 8.6e-10 on these seeds (the recursion of the "span" arrangement was 2e-9 .. 1.1e-8),
     so 2e-9 bounds every entry relative to sqrt(E_ii E_jj), and every s2."""
-    rng = np.random.default_rng(seed)
-    n, m = 30, 120
-    A = rng.standard_normal((n, n)) * np.exp(rng.uniform(-3, 3, n))[:, None]
-    E0 = 1e4 * (A @ A.T) + np.diag(np.exp(rng.uniform(-2, 2, n)))
-    E0 = 0.5 * (E0 + E0.T)
-    updates = []
-    for _ in range(m):
-        nb = int(rng.integers(1, 6))
-        idx = np.sort(rng.choice(n, nb, replace=False))
-        b = rng.standard_normal(nb) / np.sqrt(np.diagonal(E0)[idx])
-        updates.append((idx.tolist(), b, float(10 ** rng.uniform(-6, -3))))
-    ref, ref_s2 = _joseph_extended(E0, updates)
+    E0, updates = precise_measurements(seed)
+    n = E0.shape[0]
+    updates = [(idx.tolist(), b, a) for idx, b, a in updates]
+    ref, ref_s2 = joseph_extended(E0, updates)
     E = E0.copy()
     env = {**_blocked_env(n, 16, 0.0), "E": E}
     update, flush = blocked_update("reduced", 0.0, (), SHRINK_LIMIT)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from extended_reference import joseph_extended, precise_measurements
 from lincov.engine.updates import BlockedUpdate, ScalarUpdate
 from lincov.model.blocking import update_block_size
 
@@ -164,49 +165,20 @@ def test_rows_with_scratch_match_sequential(form, beta):
 FORMS_SEEN = ["optimal", "reduced", "joseph", "shepperd"]
 
 
-def _joseph_extended(E, updates):
-    """The sequential Joseph form (thesis 2.3.2) in extended precision (np.longdouble), dense:
-    the reference for precise measurements meeting a large prior."""
-    E = np.asarray(E, dtype=np.longdouble)
-    n = E.shape[0]
-    s2s = []
-    for idx, b, a in updates:
-        bb = np.zeros(n, dtype=np.longdouble)
-        bb[idx] = b
-        U = E @ bb
-        s2 = bb @ U
-        w = U / (s2 + a)
-        A = np.eye(n, dtype=np.longdouble) - np.outer(w, bb)
-        E = A @ E @ A.T + a * np.outer(w, w)
-        E = (E + E.T) / 2
-        s2s.append(s2)
-    return E, np.asarray(s2s)
-
-
 @pytest.mark.parametrize("seed", range(4))
 def test_kalman_block_with_precise_measurements_against_extended_precision(seed):
     """The Kalman block (no underweighting, ``BlockedUpdate._kalman``) where rounding is amplified:
     a prior 1e4 times the unit-scaled sensitivities meets variances of 1e-6 .. 1e-3, 120 updates
     at one time in blocks of 40.  Reference: the sequential Joseph form in extended precision
-    (``_joseph_extended``, written here).  Measured: the float64 sequential forms are 4e-12 ..
+    (tests/extended_reference.py).  Measured: the float64 sequential forms are 4e-12 ..
     1.5e-10 from it, this block (``-H'H``, ``H = C^-1 G``) 4e-11 .. 1.9e-10 (the change as
     ``T + T'`` with an explicit ``M^-1`` was 2.2e-8 on seed 1), so 1e-9 bounds every entry
     relative to sqrt(E_ii E_jj), and every s2."""
     from lincov.engine.updates import Rows
 
-    rng = np.random.default_rng(seed)
-    n, m = 30, 120
-    A = rng.standard_normal((n, n)) * np.exp(rng.uniform(-3, 3, n))[:, None]
-    E0 = 1e4 * (A @ A.T) + np.diag(np.exp(rng.uniform(-2, 2, n)))
-    E0 = 0.5 * (E0 + E0.T)
-    updates = []
-    for _ in range(m):
-        nb = int(rng.integers(1, 6))
-        idx = np.sort(rng.choice(n, nb, replace=False))
-        b = rng.standard_normal(nb) / np.sqrt(np.diagonal(E0)[idx])
-        updates.append((idx, b, float(10 ** rng.uniform(-6, -3))))
-    ref, ref_s2 = _joseph_extended(E0, updates)
-    ref, ref_s2 = ref.astype(float), ref_s2.astype(float)
+    E0, updates = precise_measurements(seed)
+    n = E0.shape[0]
+    ref, ref_s2 = joseph_extended(E0, updates)
     Eb = E0.copy()
     s2 = BlockedUpdate(n, "reduced", block=40).apply_rows(Eb, Rows.from_updates(updates, n))
     assert _relative(Eb, ref) < 1e-9
