@@ -856,6 +856,10 @@ def _specific_force_used(m: CodeModel) -> set[int]:
     return used
 
 
+#: rows of FXT a block of the transpose writes (64 rows of four columns: 64 cache lines)
+_TRANSPOSE_ROWS = 64
+
+
 def _transpose_lines(rows: tuple[int, int], cols: tuple[int, int]) -> list[str]:
     """FXT[i][j] = FX[j][i] for i in ``rows`` and j in ``cols`` (``(first, stop)``): four
     columns at a time along each row (four contiguous stores, four loads from four rows of
@@ -866,13 +870,21 @@ def _transpose_lines(rows: tuple[int, int], cols: tuple[int, int]) -> list[str]:
     c4 = c0 + (c1 - c0) // 4 * 4
     out = [f"{INDENT}/* FXT = FX' on the rows {r0}..{r1 - 1} and columns {c0}..{c1 - 1} */"]
     if c4 > c0:
-        out += [f"{INDENT}for (jb = {c0}; jb < {c4}; jb += 4)",
+        body = [f"{INDENT}for (jb = {c0}; jb < {c4}; jb += 4)",
                 f"{INDENT}{INDENT}for (i = {r0}; i < {r1}; ++i) {{",
                 f"{INDENT}{INDENT}{INDENT}FXT[i][jb] = FX[jb][i];",
                 f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 1] = FX[jb + 1][i];",
                 f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 2] = FX[jb + 2][i];",
                 f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 3] = FX[jb + 3][i];",
                 f"{INDENT}{INDENT}}}"]
+        if r1 - r0 > _TRANSPOSE_ROWS:
+            # by blocks of rows: the block's rows of FXT stay in cache while four columns at a
+            # time are written to each (B3 n = 1600: row by row, every store missed the cache)
+            body[1] = f"{INDENT}{INDENT}for (i = ib; i < ie; ++i) {{"
+            body = [f"{INDENT}for (int ib = {r0}; ib < {r1}; ib += {_TRANSPOSE_ROWS}) {{",
+                    f"{INDENT}{INDENT}const int ie = ib + {_TRANSPOSE_ROWS} < {r1} ? ib + {_TRANSPOSE_ROWS} : {r1};",
+                    *(INDENT + line for line in body), f"{INDENT}}}"]
+        out += body
     if c4 < c1:
         out.append(f"{INDENT}for (j = {c4}; j < {c1}; ++j) for (i = {r0}; i < {r1}; ++i) FXT[i][j] = FX[j][i];")
     return out
