@@ -44,6 +44,23 @@ def test_the_native_ada_build_gives_the_portable_numbers_bit_for_bit(make, tmp_p
 
 
 @needs_cc
+def test_a_compiler_that_refuses_the_native_flags_builds_with_the_portable_ones(tmp_path, monkeypatch):
+    """On another CPU family -march=native or -mprefer-vector-width=512 may be refused; here an
+    unknown flag stands for them (C and Ada): the build drops the native flags and runs."""
+    bogus = ("-O3", "-march=native", "-mno-such-option-lincov")
+    monkeypatch.setattr(program, "cache_dir", lambda: tmp_path)
+    monkeypatch.setattr(program, "NATIVE_CFLAGS", bogus)
+    files = program.generate(P.gauss_markov())
+    where = program.compile_cached(files, (*program.CFLAGS, *bogus, "-ffp-contract=off"))
+    assert run_and_read(where).complete
+    if ada_program.gnat_available():
+        monkeypatch.setattr(ada_program, "cache_dir", lambda: tmp_path)
+        monkeypatch.setattr(ada_program, "NATIVE_CFLAGS", bogus)
+        ada = ada_program.generate_ada(P.gauss_markov())
+        assert run_and_read(ada_program.compile_cached_ada(ada, (*ada_program.GNATFLAGS, *bogus))).complete
+
+
+@needs_cc
 def test_the_native_build_is_cached_per_cpu(tmp_path, monkeypatch):
     """A cache shared by machines with different CPUs never runs another CPU's -march=native build."""
     monkeypatch.setattr(program, "cache_dir", lambda: tmp_path)

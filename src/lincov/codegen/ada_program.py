@@ -65,9 +65,21 @@ def _runtime_cached(runtime: dict[str, str], flags: tuple[str, ...], root: Path,
 def compile_cached_ada(files: dict[str, str], flags: tuple[str, ...] = GNATFLAGS) -> Path:
     """Compile ``files`` with gnatmake into the cache, once per sha256 of the
     sources and flags; returns the directory holding ``mission`` and the
-    trajectory files.  BackendError when GNAT is missing or the build fails."""
+    trajectory files.  BackendError when GNAT is missing or the build fails.
+    A GNAT that refuses the native flags (``NATIVE_CFLAGS``: another CPU family)
+    builds with the others, as the C build does."""
     if not gnat_available():
         raise BackendError(MISSING, 2)
+    try:
+        return _compile_cached_ada(files, flags)
+    except BackendError:
+        portable = tuple(f for f in flags if f not in NATIVE_CFLAGS)
+        if portable == tuple(flags):
+            raise
+        return _compile_cached_ada(files, portable)
+
+
+def _compile_cached_ada(files: dict[str, str], flags: tuple[str, ...]) -> Path:
     cpu = (native_tag(),) if "-march=native" in flags else ()
     key = sources_hash(files, ("gnatmake", *flags, *cpu))
     root = cache_dir() / "ada"

@@ -312,9 +312,7 @@ def _compile(problem, lang: str) -> Path:
     from lincov.codegen.program import compile_cached, generate_cached
 
     if lang == "ada":
-        from lincov.codegen.ada_program import compile_cached_ada
-
-        from lincov.codegen.ada_program import RUN_GNATFLAGS
+        from lincov.codegen.ada_program import RUN_GNATFLAGS, compile_cached_ada
 
         return compile_cached_ada(generate_cached(problem, "ada"), RUN_GNATFLAGS)
     return compile_cached(generate_cached(problem, "c"))
