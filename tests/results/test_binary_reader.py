@@ -21,40 +21,52 @@ MISSION = Path(__file__).parents[1] / "security" / "missions" / "base.yaml"
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 
 
-def _reference(data: bytes):
-    """(output times, variances, log (t, index, taken, rs) rows, covariance times) by struct, record by record."""
-    pos = 12
+class _Cursor:
+    """The fields of a results file in order, by struct (the sizes of lincov/results/binary.py)."""
 
-    def take(fmt):
-        nonlocal pos
-        vals = struct.unpack_from("<" + fmt, data, pos)
-        pos += struct.calcsize("<" + fmt)
+    def __init__(self, data: bytes, pos: int = 12):
+        self.data, self.pos = data, pos
+
+    def take(self, fmt):
+        vals = struct.unpack_from("<" + fmt, self.data, self.pos)
+        self.pos += struct.calcsize("<" + fmt)
         return vals
 
-    def text():
-        (k,) = take("I")
-        return take(f"{k}s")[0].decode()
+    def text(self):
+        (k,) = self.take("I")
+        return self.take(f"{k}s")[0].decode()
 
-    text(), text(), text()
-    (n,) = take("I")
-    for _ in range(n):
-        text(), text(), take("B")
-    for _ in range(take("I")[0]):
-        text(), take("II")
-    platforms = [text() for _ in range(take("I")[0])]
-    [text() for _ in range(take("I")[0])]
-    for _ in range(take("I")[0]):
+    def header(self):
+        """Walks the header: (n, platforms, npair)."""
+        take, text = self.take, self.text
         text(), text(), text()
-    take("dd")
-    take(f"{take('I')[0]}d")
-    npair = take("I")[0]
-    take(f"{2 * npair}I")
-    text()
+        (n,) = take("I")
+        for _ in range(n):
+            text(), text(), take("B")
+        for _ in range(take("I")[0]):
+            text(), take("II")
+        platforms = [text() for _ in range(take("I")[0])]
+        [text() for _ in range(take("I")[0])]
+        for _ in range(take("I")[0]):
+            text(), text(), text()
+        take("dd")
+        take(f"{take('I')[0]}d")
+        npair = take("I")[0]
+        take(f"{2 * npair}I")
+        text()
+        return n, platforms, npair
+
+
+def _reference(data: bytes):
+    """(output times, variances, log (t, index, taken, rs) rows, covariance times) by struct, record by record."""
+    cur = _Cursor(data)
+    take = cur.take
+    n, platforms, npair = cur.header()
     P = len(platforms)
     times, var, log, ctimes = [], [], [], []
     while True:
-        tag = chr(data[pos])
-        pos += 1
+        tag = chr(data[cur.pos])
+        cur.pos += 1
         if tag == "O":
             t, *rest = take(f"d{n}d{9 * P}d{npair}d")
             times.append(t)
@@ -115,39 +127,10 @@ def test_the_measurement_log_is_built_once_and_again_when_replaced(results_file)
 def _records(data: bytes):
     """(header bytes, [(tag, record bytes)]) of a results file, record by record by struct
     (the sizes of the module docstring), up to and without the end record."""
-    _, var, _, _ = _reference(data)  # the layout: n from the variances, P and pairs from the header
-    n = var.shape[1]
-    # the header ends where the first record starts: walk it as _reference does
-    pos = 12
-
-    def take(fmt):
-        nonlocal pos
-        vals = struct.unpack_from("<" + fmt, data, pos)
-        pos += struct.calcsize("<" + fmt)
-        return vals
-
-    def text():
-        (k,) = take("I")
-        take(f"{k}s")
-
-    text(), text(), text()
-    take("I")
-    for _ in range(n):
-        text(), text(), take("B")
-    for _ in range(take("I")[0]):
-        text(), take("II")
-    P = take("I")[0]
-    for _ in range(P):
-        text()
-    for _ in range(take("I")[0]):
-        text()
-    for _ in range(take("I")[0]):
-        text(), text(), text()
-    take("dd")
-    take(f"{take('I')[0]}d")
-    npair = take("I")[0]
-    take(f"{2 * npair}I")
-    text()
+    cur = _Cursor(data)
+    n, platforms, npair = cur.header()
+    P = len(platforms)
+    pos = cur.pos
     n_header = pos
     size = {"O": 1 + 8 * (1 + n + 9 * P + npair), "M": 1 + 8 + 4 + 1 + 8, "C": 1 + 8 + 8 + 8 * n * n}
     out = []
