@@ -22,6 +22,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -312,7 +313,7 @@ def bench_scenario(sid, path, args):
             row["c_program_per_update_vs_dsyr"] = c["breakdown"]["program"] / row["updates"] / row["dsyr_s"]
     if c.get("seconds") and not args.quick and sid in ("B1", "B2"):
         say(f"[{sid}] lincov c from an empty cache (generate + compile)")
-        row["c_cold"] = lincov_backends.c_cold_build(path)
+        row["c_cold"] = c_cold_build(path)
     return row
 
 
@@ -367,6 +368,30 @@ def _json_tail(proc) -> dict:
     if proc.returncode != 0:
         return {"error": (proc.stderr.strip().splitlines() or ["failed"])[-1]}
     return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+COLD_SCRIPT = r"""
+import json, sys, time
+import lincov
+from lincov.codegen import program as cg
+problem = lincov.formulate(lincov.load(sys.argv[1]))
+t0 = time.perf_counter()
+files = cg.generate(problem, "c")
+t1 = time.perf_counter()
+cg.compile_cached(files)
+t2 = time.perf_counter()
+print(json.dumps({"generate": t1 - t0, "compile": t2 - t1, "source_kb": sum(len(t) for t in files.values()) / 1024}))
+"""
+
+
+def c_cold_build(path: Path) -> dict:
+    """Generating and compiling a mission's C program from nothing: a fresh Python process
+    with an empty cache directory (``XDG_CACHE_HOME``) loads and formulates the mission
+    (not timed), then generates the source and compiles it with ``lincov run``'s flags.
+    Wall seconds of each, and the source size."""
+    with tempfile.TemporaryDirectory(prefix="lincov-cold-") as tmp:
+        return _json_tail(subprocess.run([sys.executable, "-c", COLD_SCRIPT, str(path)], capture_output=True,
+                                         text=True, env={**os.environ, "XDG_CACHE_HOME": tmp}))
 
 
 def peak_rss(path: Path, backend: str, steps: int) -> dict:

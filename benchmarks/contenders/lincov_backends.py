@@ -84,37 +84,3 @@ def c_breakdown(problem) -> dict | None:
         t4 = time.perf_counter()
     return {"generate": t1 - t0, "compile": t2 - t1, "program": t3 - t2, "read": t4 - t3}
 
-
-COLD_SCRIPT = r"""
-import json, sys, time
-import lincov
-from lincov.codegen import program as cg
-problem = lincov.formulate(lincov.load(sys.argv[1]))
-t0 = time.perf_counter()
-files = cg.generate(problem, "c")
-t1 = time.perf_counter()
-cg.compile_cached(files)
-t2 = time.perf_counter()
-print(json.dumps({"generate": t1 - t0, "compile": t2 - t1, "source_kb": sum(len(t) for t in files.values()) / 1024}))
-"""
-
-
-def c_cold_build(mission) -> dict:
-    """Generating and compiling a mission's C program from nothing: a fresh Python process
-    with an empty cache directory (``XDG_CACHE_HOME``) loads and formulates the mission
-    (not timed), then generates the source and compiles it with ``lincov run``'s flags.
-    Wall seconds of each, and the source size."""
-    import json
-    import os
-    import subprocess
-    import sys
-    import tempfile
-
-    with tempfile.TemporaryDirectory(prefix="lincov-cold-") as tmp:
-        env = {**os.environ, "XDG_CACHE_HOME": tmp}
-        proc = subprocess.run([sys.executable, "-c", COLD_SCRIPT, str(mission)], env=env,
-                              capture_output=True, text=True, check=False)
-    if proc.returncode != 0:
-        return {"error": (proc.stderr.strip().splitlines() or ["failed"])[-1]}
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-

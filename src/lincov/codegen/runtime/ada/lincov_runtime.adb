@@ -689,7 +689,8 @@ package body Lincov_Runtime is
      (if X = 0.0 and then Y = 0.0 then 0.0 else Ada.Numerics.Long_Elementary_Functions.Arctan (Y, X));
 
    procedure Rank_K_Upper (A : in out Matrix; Stop : Positive; G, M : Matrix) is
-      W : constant := 32;  --  columns a chunk, held in Acc over the terms (as the C runtime's rank_k.c)
+      W : constant := 32;  --  columns a chunk, held in Acc over the terms (one row at a time; the C
+      --  runtime's rank_k.c takes four): each entry's terms in the same order, so the same numbers
       N : constant Natural := A'Length (2);
       Full : constant Natural := N - N mod W;
       Acc : Real_Array (0 .. W - 1);
