@@ -4,7 +4,8 @@
 /* A[i][j] += sum_{l<p} G[l][i] M[l][j] for i0 <= i <= j < n (SEMANTICS.md "Blocked updates"), in tiles of
  * 4 rows x 32 columns whose sums stay in registers over the p terms, so A is read and written once
  * a block.  A tile starts at a multiple of 32 and may write entries left of the diagonal: those lie
- * in the lower triangle, which the program mirrors from the upper one before it is read.  For each
+ * in the lower triangle, which no caller reads (the update mirrors the upper triangle into it; the
+ * PSD check's Cholesky factor is the upper triangle).  For each
  * entry the terms are added in the order l = 0, 1, ..., p-1 (every path below, so GNU C's vector
  * types, used where the CPU has wide vectors, and the plain C99 loops give the same numbers, bit
  * for bit). */
