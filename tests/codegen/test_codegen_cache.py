@@ -71,7 +71,7 @@ def test_runtime_files_are_package_data_and_in_the_generator_digest(tmp_path):
 
     runtime = resources.files("lincov.codegen").joinpath("runtime")
     c_files = sorted(p.name for p in runtime.joinpath("c").iterdir())
-    assert c_files == ["gravity.c", "hermite.c", "orbit.c", "psd.c", "rank_k.c", "results_io.c", "rotation.c", "table.c"]
+    assert c_files == ["block_rows.c", "gravity.c", "hermite.c", "orbit.c", "psd.c", "rank_k.c", "results_io.c", "rotation.c", "table.c"]
     for name, text in FILES.items():
         assert runtime.joinpath("ada", name).read_text(encoding="utf-8") == text
     from codegen_support import HERE, load_module

@@ -162,18 +162,28 @@ def test_block_diagonal_routines_against_numpy():
 
 
 def _blocked_env(n: int, nblock: int, beta: float, consider=()) -> dict:
-    """The globals of the blocked update (routines.block_arrays), with the rank-k product
-    ``A[i][j] += sum_{l<p} G[l][i] M[l][j]`` (j >= i) that the runtimes provide, here in NumPy."""
+    """The globals of the blocked update (routines.block_arrays), with the runtimes' kernels
+    (held to the same sums bit for bit in tests/codegen/test_rank_k_runtime.py) here in NumPy:
+    the rank-k product ``A[i][j] += sum_{l<p} G[l][i] M[l][j]`` (j >= i), then ``A[j][i] =
+    A[i][j]``; ``Y[row] = sum_q b[q] X[idx[q]]``; ``Y[r] = sum_m C[r][m] X[m]``."""
     sizes = {"NBLOCK": nblock, "N": n}
-    env = {"N": n, "NBLOCK": nblock, "blk_p": 0, "lower_stale": False, "consider_index": list(consider)}
+    env = {"N": n, "NBLOCK": nblock, "blk_p": 0, "consider_index": list(consider)}
     for name, shape in block_arrays(block_kind(beta, consider)).items():
         env[name] = np.full(tuple(sizes[d] for d in shape), np.nan)  # nothing may be read before it is written
 
-    def rank_k_upper(A, p, G, M):
+    def rank_k_symmetric(A, p, G, M, termwise):
+        assert not termwise or np.array_equal(M[:p], -G[:p])
         upper = np.triu_indices(n)
         A[upper] += (G[:p].T @ M[:p])[upper]
+        A.T[upper] = A[upper]
 
-    env["rank_k_upper"] = rank_k_upper
+    def rows_times(Y, row, X, idx, b, nb):
+        Y[row] = b[:nb] @ X[np.asarray(idx[:nb])]
+
+    def block_rows_combine(Y, p, C, X):
+        Y[:p] = C[:p, :p] @ X[:p]
+
+    env.update(rank_k_symmetric=rank_k_symmetric, rows_times=rows_times, block_rows_combine=block_rows_combine)
     return env
 
 
@@ -218,9 +228,9 @@ def test_blocked_update_of_one_measurement_against_the_closed_forms(form):
     update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
     sigma, = _run_blocked(env, update, flush, [(idx, bvals, alpha2)])
     assert sigma == pytest.approx(math.sqrt(s2), rel=1e-13)
-    assert env["lower_stale"] is True and env["blk_p"] == 0
-    upper = np.triu_indices(n)
-    np.testing.assert_allclose(E[upper], ref[upper], rtol=1e-11, atol=1e-12)
+    assert env["blk_p"] == 0
+    assert np.array_equal(E, E.T)  # E stays exactly symmetric: update reads E's rows
+    np.testing.assert_allclose(E, ref, rtol=1e-11, atol=1e-12)
 
 
 @pytest.mark.parametrize("form,beta,masked", [("optimal", 0.0, False), ("reduced", 0.3, False), ("joseph", 0.2, False),
@@ -261,8 +271,8 @@ def test_blocked_update_against_the_sequential_updates(form, beta, masked):
     counting_flush()
     assert 0 < flushes.count(4) < len(flushes)  # full blocks, and early ones (the precise update, the end)
     np.testing.assert_allclose(sigmas, np.sqrt(np.maximum(s2_ref, 0.0)), rtol=1e-10, atol=1e-12)
-    upper = np.triu_indices(n)
-    np.testing.assert_allclose(E[upper], ref[upper], rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+    assert np.array_equal(E, E.T)
+    np.testing.assert_allclose(E, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
 
 def test_printers_keep_the_tree_and_count_ada_indices_from_one():

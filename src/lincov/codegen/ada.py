@@ -409,7 +409,7 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Group_Last State_Group Time_Tol E F Q Nominal_Init Nominal_At Dynamics_Init Dynamics_At Mul_F Add_Q Tile
     Mirror FX FXT Lyapunov K Kacc X P Pacc PX Phi T1m Comp_Of Comp_First Comp_Member Propagate U W
     F0s Fms Q0s Qms Q1s Om Am Sg Qd X1 X2 P2 P4 P5 Bd_Mul Bd_Mul_Bd Bd_Norm
-    Wh Consider_Index Lower_Stale Update Update_Flush Rank_K_Upper N_Block Blk_P Blk_G Blk_M Blk_W Blk_X Blk_S Blk_L
+    Wh Consider_Index Update Update_Flush Rank_K_Symmetric Rows_Times Block_Rows_Combine N_Block Blk_P Blk_G Blk_M Blk_W Blk_X Blk_S Blk_L
     Blk_Sh Blk_A Blk_R Blk_Cv Blk_T Blk_C Blk_Kh Blk_U N_Meas_Records Log_Measurement No_Index No_B Sched_Next
     Measurements_At R_Of V_Of A_Of S_Of Meas_Name Meas_Source Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
@@ -871,7 +871,7 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I1}end {name};")
         add("")
 
-    need_mirror = m.integrator == "stm" or bool(m.measurements)
+    need_mirror = m.integrator == "stm"
     if need_mirror:
         add(f"{I1}Tile : constant := 32;  --  tiles of 32 x 32 keep the transposed reads in cache")
         tiled("Mirror", "A : in out Matrix_N", "A (J, I) := A (I, J) for J > I, by tiles: the lower triangle mirrors the upper one",
@@ -933,7 +933,6 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
         add(f"{I1}Blk_P : Positive := 1;  --  deferred updates + 1")
         if consider:
             add(f"{I1}Consider_Index : constant Index_Array := {_agg([str(i) for i in cons_idx])};")
-        add(f"{I1}Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only")
         add(f"{I1}procedure Update_Flush;")
         update, flush = blocked_update(form, beta, consider, SHRINK_LIMIT)
         L.extend(_STATEMENTS.function(update))
@@ -1235,10 +1234,6 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     add(f"{I3}Measurements_At (T1);")
     if m.measurements:
         add(f"{I3}Update_Flush;  --  the last block of the time")
-        add(f"{I3}if Lower_Stale then  --  E <- symmetric again")
-        add(f"{I4}Mirror (E);")
-        add(f"{I4}Lower_Stale := False;")
-        add(f"{I3}end if;")
     if every is None:
         add(f"{I3}Output_At (T1);  --  every step")
     else:

@@ -167,6 +167,7 @@ _TABLE = runtime_source("c", "table.c")
 
 _PSD = runtime_source("c", "psd.c")
 _RANK_K = runtime_source("c", "rank_k.c")
+_BLOCK_ROWS = runtime_source("c", "block_rows.c")
 
 
 # --------------------------------------------------------------------------
@@ -456,7 +457,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
     if m.integrator == "rk4":
         del L[q_start:]
     add("#define TILE 32")
-    if m.integrator == "stm" or m.measurements:
+    if m.integrator == "stm":
         add("/* A[j][i] = A[i][j] for j > i, by tiles: the lower triangle mirrors the upper one */")
         add("static void mirror(double (*A)[N])")
         add("{")
@@ -510,15 +511,20 @@ def print_program(model: CodeModel, version: str = "") -> str:
     if m.measurements:
         consider = tuple(cons_idx) if m.update in ("joseph", "shepperd") else ()
         add("/* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md \"Blocked updates\") ---- */")
+        add(_BLOCK_ROWS.strip("\n"))
         add(f"#define NBLOCK {program_block_size(n)} /* updates a block (lincov.model.blocking) */")
         for name, shape in block_arrays(block_kind(beta, consider)).items():
             add(f"static double {name}" + "".join(f"[{d}]" for d in shape) + ";")
         add("static int blk_p; /* deferred updates */")
-        add("static int lower_stale; /* updates write the upper triangle of E only */")
         if consider:
             add("static const int consider_index[] = {" + ", ".join(map(str, consider)) + "};")
         add("static void update_flush(void);")
-        add("static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N]) { rank_k_rows(A, p, G, M, 0, N); }")
+        add("/* A += G' M on the upper triangle, mirrored into the lower one (rank_k.c; termwise: M = -G) */")
+        add("static void rank_k_symmetric(double (*A)[N], int p, double (*G)[N], double (*M)[N], int termwise)")
+        add(f"{{ rank_k_rows(A, p, G, M, 0, N, termwise ? 1 : 2); }}")
+        add("/* Y[r] = sum_{m<p} C[r][m] X[m] for r < p (rank_k.c) */")
+        add("static void block_rows_combine(double (*Y)[N], int p, double (*C)[NBLOCK], double (*X)[N])")
+        add("{ rows_combine(Y, p, p, &C[0][0], NBLOCK, X); }")
         update, flush = blocked_update(m.update, beta, consider, SHRINK_LIMIT)
         L.extend(_STATEMENTS.function(update))
         L.extend(_STATEMENTS.function(flush))
@@ -805,8 +811,6 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}{INDENT}measurements_at(t1);")
     if m.measurements:
         add(f"{INDENT}{INDENT}update_flush(); /* the last block of the time */")
-    if m.measurements:
-        add(f"{INDENT}{INDENT}if (lower_stale) {{ mirror(E); lower_stale = 0; }} /* E <- symmetric again */")
     if every is None:
         add(f"{INDENT}{INDENT}output_at(t1); /* every step */")
     else:

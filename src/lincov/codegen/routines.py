@@ -8,7 +8,7 @@
   Taylor series and doubling, E <- Phi E Phi' + Qd through the blocks);
 * :func:`blocked_update` - the scalar measurement updates of the configured form
   (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred and applied in blocks (``update``,
-  ``update_flush``; the rank-k product itself is the runtimes' ``rank_k_upper``).
+  ``update_flush``; the rank-k product itself is the runtimes' ``rank_k_symmetric``).
 """
 from __future__ import annotations
 
@@ -321,10 +321,10 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     updates of one time deferred and applied in blocks of up to ``NBLOCK`` (docs/SEMANTICS.md
     "Blocked updates"; the numpy engine's :class:`lincov.engine.updates.BlockedUpdate`, the
     same algorithm).  ``update`` returns s2 = b' E_{j-1} b of the sequential form at once and
-    leaves E untouched; ``update_flush`` applies the deferred block to the upper triangle of E
+    leaves E untouched; ``update_flush`` applies the deferred block to E (upper triangle, mirrored)
     and must run before E is read (the main loop calls it after the measurements of a time).
 
-    With E_0 the block's start and g_j = E_0 b_j (from the upper triangle):
+    With E_0 the block's start and g_j = E_0 b_j (from E's rows: E stays exactly symmetric):
 
     * without consider states (``consider`` empty) every U_j lies in the span of the g_i:
       U_j = sum_i R[j][i] g_i with R from the k x k matrix S[l][j] = g_l' b_j,
@@ -333,7 +333,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
       product of its steps, ``E += G' (Nm + Nm') G`` with the k x k
       ``Nm = Cv' (Sh Cv) - Cv'``, ``Cv = (I + L)^-T (R / kh)``, ``L[i][j] = (R S)[j][i] / kh_j``
       (i > j), ``Sh = (S + diag(alpha2)) / 2``: the n-sized work is ``M = (Nm + Nm') G`` and
-      one rank-k product ``E += G' M`` over the upper triangle;
+      one rank-k product ``E += G' M``;
     * with consider states the gains are masked, so U_j = g_j + sum_{i<j} (x_i . b_j) w_i +
       (w_i . b_j) x_i with w_i = w_hat_i and x_i = (k_i / 2) w_i - U_i, and the block is
       ``E += V' H + H' V``, ``V = (I + L)^-T W``, ``L[i][j] = b_i . w_j``, ``H = Sh V - G``
@@ -344,7 +344,6 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     k = s2 + alpha2 <= 0 leaves E unchanged and is not deferred."""
     i, j, l, m, q, r = (IxVar(v) for v in ("i", "j", "l", "m", "q", "r"))
     P = IxVar("blk_p")
-    c = IxVar("c")
     s2, kd, kh, x, y = Var("s2"), Var("kd"), Var("kh"), Var("x"), Var("y")
     again = BoolVar("again")
     kind = block_kind(beta, consider)
@@ -359,16 +358,10 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     def mul(a, b):
         return Bin("*", a, b)
 
-    def coefficients_times(dst: str, coef: str, src: str, then=()) -> For:
-        """dst[l] = sum_m coef[l][m] src[m] for the block's rows l (src, dst: rows of N), then ``then``."""
-        return For(l, ix(0), ix(P), (
-            For(j, ix(0), N, (Assign(e(dst, l, j), Lit(0.0)),)),
-            For(m, ix(0), ix(P), (
-                Assign(x, e(coef, l, m)),
-                For(j, ix(0), N, (Assign(e(dst, l, j), add(e(dst, l, j), mul(x, e(src, m, j)))),)),
-            )),
-            *then,
-        ))
+    def coefficients_times(dst: str, coef: str, src: str) -> Call:
+        """dst[l] = sum_m coef[l][m] src[m] for the block's rows l (src, dst: rows of N; the
+        terms in the order m = 0, 1, ... from 0), by the runtimes' tiles."""
+        return Call("block_rows_combine", (Name(dst), ix(P), Name(coef), Name(src)))
 
     def half_m(into: str) -> For:
         """into = (S + diag(alpha2)) / 2 over the block."""
@@ -384,13 +377,8 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     sigma = Cond(Cmp(">", s2, Lit(0.0)), Fn("sqrt", (s2,)), Lit(0.0))
     row = [
         Assign(again, BoolLit(False)),
-        Comment("g = E_0 b from the upper triangle of E (the block's start: E is not yet updated)"),
-        For(i, ix(0), N, (Assign(e("blk_g", P, i), Lit(0.0)),)),
-        For(q, ix(0), ix(Count("nb")), (
-            SetIndex(c, ix(Lookup("idx", ix(q)))),
-            For(i, ix(0), ix(c) + 1, (Assign(e("blk_g", P, i), add(e("blk_g", P, i), mul(e("E", i, c), e("b", q)))),)),
-            For(i, ix(c) + 1, N, (Assign(e("blk_g", P, i), add(e("blk_g", P, i), mul(e("E", c, i), e("b", q)))),)),
-        )),
+        Call("rows_times", (Name("blk_g"), ix(P), Name("E"), Name("idx"), Name("b"), ix(Count("nb"))),
+             "g = E_0 b = sum_q b[q] E[idx[q]] (E at the block's start, exactly symmetric: its rows)"),
         Comment("S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p"),
         For(l, ix(0), ix(P) + 1, (*b_dot(("blk_g", l)), Assign(e("blk_s", l, P), x), Assign(e("blk_s", P, l), x))),
         Assign(s2, Lit(0.0)),
@@ -483,11 +471,10 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
         ]
     body += [
         SetIndex(P, ix(P) + 1),
-        Assign(BoolVar("lower_stale"), BoolLit(True)),
         If(IxEq(ix(P), ix(Count("NBLOCK"))), (Call("update_flush"),)),
         Return(sigma),
     ]
-    locals_ = [Local("s2", "real"), Local("kd", "real"), Local("x", "real"), Local("c", "index"), Local("again", "bool")]
+    locals_ = [Local("s2", "real"), Local("kd", "real"), Local("x", "real"), Local("again", "bool")]
     if kind != "kalman":
         locals_.append(Local("kh", "real"))
     if kind != "span":
@@ -541,10 +528,10 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
                     For(m, ix(0), ix(r) + 1, (Assign(e("blk_sh", q, m), add(e("blk_sh", q, m), mul(x, e("blk_ci", r, m)))),)),
                 )),), (For(m, ix(0), ix(q) + 1, (Assign(e("blk_sh", q, m), e("blk_ci", q, m)),)),)),
             )),
-            Comment("M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product)"),
+            Comment("M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored)"),
             coefficients_times("blk_m", "blk_sh", "blk_g"),
             For(l, ix(0), ix(P), (For(j, ix(0), N, (Assign(e("blk_g", l, j), Bin("-", Lit(0.0), e("blk_m", l, j))),)),)),
-            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_m"), Name("blk_g"))),
+            Call("rank_k_symmetric", (Name("E"), ix(P), Name("blk_m"), Name("blk_g"), BoolLit(True))),
         ]
     elif not masked:
         flush = [
@@ -587,8 +574,8 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
                 Assign(e("blk_sh", q, m), add(e("blk_l", q, m), e("blk_l", m, q))),)),)),
             Comment("M = (Nm + Nm') G"),
             coefficients_times("blk_m", "blk_sh", "blk_g"),
-            Comment("E += G' M over the upper triangle (one rank-k product; the lower one is mirrored once per step)"),
-            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_g"), Name("blk_m"))),
+            Comment("E += G' M (one rank-k product on the upper triangle, mirrored into the lower one)"),
+            Call("rank_k_symmetric", (Name("E"), ix(P), Name("blk_g"), Name("blk_m"), BoolLit(False))),
         ]
     else:
         flush = [
@@ -599,16 +586,16 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
             )),), reverse=True),
             Comment("H = Sh V - G in place of X, Sh = (S + diag(alpha2)) / 2"),
             half_m("blk_sh"),
-            coefficients_times("blk_x", "blk_sh", "blk_w",
-                               (For(j, ix(0), N, (Assign(e("blk_x", l, j), Bin("-", e("blk_x", l, j), e("blk_g", l, j))),)),)),
-            Comment("E += V' H + H' V over the upper triangle (a rank-2k product as two rank-k ones)"),
-            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_w"), Name("blk_x"))),
-            Call("rank_k_upper", (Name("E"), ix(P), Name("blk_x"), Name("blk_w"))),
+            coefficients_times("blk_x", "blk_sh", "blk_w"),
+            For(l, ix(0), ix(P), (For(j, ix(0), N, (Assign(e("blk_x", l, j), Bin("-", e("blk_x", l, j), e("blk_g", l, j))),)),)),
+            Comment("E += V' H + H' V (a rank-2k product as two rank-k ones on the upper triangle, each mirrored)"),
+            Call("rank_k_symmetric", (Name("E"), ix(P), Name("blk_w"), Name("blk_x"), BoolLit(False))),
+            Call("rank_k_symmetric", (Name("E"), ix(P), Name("blk_x"), Name("blk_w"), BoolLit(False))),
         ]
     flush.append(SetIndex(P, ix(0)))
     flush_locals = [Local("x", "real")] + ([Local("y", "real"), Local("ok", "bool")] if kind == "kalman" else [])
     update_flush = Function(
         "update_flush", (), None, tuple(flush_locals),
         (If(Logic("not", IxEq(ix(P), ix(0))), tuple(flush)),),
-        ("the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md \"Blocked updates\")",))
+        ("the deferred updates applied to E as one block (SEMANTICS.md \"Blocked updates\")",))
     return update, update_flush

@@ -135,17 +135,6 @@ static void mul_F(double (*A)[N], double (*Y)[N])
 }
 
 #define TILE 32
-/* A[j][i] = A[i][j] for j > i, by tiles: the lower triangle mirrors the upper one */
-static void mirror(double (*A)[N])
-{
-    int ib, jb, i, j;
-    for (ib = 0; ib < N; ib += TILE)
-        for (jb = ib; jb < N; jb += TILE) {
-            const int ie = ib + TILE < N ? ib + TILE : N, je = jb + TILE < N ? jb + TILE : N;
-            for (i = ib; i < ie; ++i)
-                for (j = (jb > i + 1 ? jb : i + 1); j < je; ++j) A[j][i] = A[i][j];
-        }
-}
 
 /* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',
  * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
@@ -217,28 +206,70 @@ static void propagate(double t0, double t1)
 /* lincov C runtime, rank_k.c: the rank-k product of a blocked update and of the PSD check's
  * Cholesky factorization; needs N.  Pasted into every mission.c by lincov/codegen/c.py (the program
  * stays one file). */
-/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for i0 <= i <= j < n (SEMANTICS.md "Blocked updates"), in tiles of
- * 4 rows x 32 columns whose sums stay in registers over the p terms, so A is read and written once
- * a block.  A tile starts at a multiple of 32 and may write entries left of the diagonal: those lie
- * in the lower triangle, which no caller reads (the update mirrors the upper triangle into it; the
- * PSD check's Cholesky factor is the upper triangle).  For each
- * entry the terms are added in the order l = 0, 1, ..., p-1 (every path below, so GNU C's vector
- * types, used where the CPU has wide vectors, and the plain C99 loops give the same numbers, bit
- * for bit). */
-static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0, int n)
+/* A[i][j] += sum_{l<p} G[l][i] M[l][j] for i0 <= i <= j < n (SEMANTICS.md "Blocked updates"; i0 a
+ * multiple of 4), in tiles of 4 rows x 32 columns whose sums stay in registers over the p terms, so
+ * A is read and written once a block (then groups of 4 x 8, then single entries).  Squares of 8 x 8
+ * lie on the diagonal; the rows of one square start at its first column, so they also write the
+ * square's entries left of the diagonal.  t = 0: those are the only writes to the lower triangle,
+ * and no caller of that kind reads it (the PSD check's Cholesky factor is the upper triangle).
+ * t = 1 or 2: the lower triangle is made the upper one's mirror image, bit for bit, so a symmetric A
+ * stays exactly symmetric (the updates read E's rows, not its columns): every group right of its
+ * rows' square also stores its transpose (in registers, then eight rows of four), and the squares
+ * are computed whole; t = 2 then mirrors each square, while t = 1 is for callers whose terms are
+ * symmetric themselves (M = -G: G[l][i] M[l][j] and G[l][j] M[l][i] are the same number), so a
+ * square's two halves come out equal as they are.  For each entry the terms are added in the order
+ * l = 0, 1, ..., p-1 (every path below, so GNU C's vector types, used where the CPU has wide
+ * vectors, and the plain C99 loops give the same numbers, bit for bit). */
+static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j0, int n, int t)
 {
     int j, l;
     for (j = j0; j < n; ++j) {
         double s = A[i][j];
         for (l = 0; l < p; ++l) s += G[l][i] * M[l][j];
         A[i][j] = s;
+        if (t) A[j][i] = s;
     }
 }
 #if defined(__GNUC__) && (defined(__AVX__) || defined(__aarch64__))
-/* eight doubles, at any address of a double, that may alias them */
+/* eight doubles, at any address of a double, that may alias them; and four */
 typedef double rank_k_vec __attribute__((vector_size(64), aligned(8), may_alias));
+typedef double rank_k_half __attribute__((vector_size(32), aligned(8), may_alias));
 #define RK_AT(a, i, j) (*(rank_k_vec *)&(a)[i][j])
-static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j)
+#define RK_HALF(a, i, j) (*(rank_k_half *)&(a)[i][j])
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_shufflevector)
+#define RK_SHUFFLE 1
+#endif
+#endif
+/* A[j + c][i + r] = s_r[c] for the rows r < 4 and columns c < 8 of one group */
+static void rank_k_put_transposed(double (*A)[N], int i, int j, rank_k_vec s0, rank_k_vec s1, rank_k_vec s2, rank_k_vec s3)
+{
+#ifdef RK_SHUFFLE
+    const rank_k_vec e01 = __builtin_shufflevector(s0, s1, 0, 8, 2, 10, 4, 12, 6, 14);
+    const rank_k_vec o01 = __builtin_shufflevector(s0, s1, 1, 9, 3, 11, 5, 13, 7, 15);
+    const rank_k_vec e23 = __builtin_shufflevector(s2, s3, 0, 8, 2, 10, 4, 12, 6, 14);
+    const rank_k_vec o23 = __builtin_shufflevector(s2, s3, 1, 9, 3, 11, 5, 13, 7, 15);
+    const rank_k_vec c04 = __builtin_shufflevector(e01, e23, 0, 1, 8, 9, 4, 5, 12, 13);
+    const rank_k_vec c15 = __builtin_shufflevector(o01, o23, 0, 1, 8, 9, 4, 5, 12, 13);
+    const rank_k_vec c26 = __builtin_shufflevector(e01, e23, 2, 3, 10, 11, 6, 7, 14, 15);
+    const rank_k_vec c37 = __builtin_shufflevector(o01, o23, 2, 3, 10, 11, 6, 7, 14, 15);
+    RK_HALF(A, j, i) = __builtin_shufflevector(c04, c04, 0, 1, 2, 3);
+    RK_HALF(A, j + 1, i) = __builtin_shufflevector(c15, c15, 0, 1, 2, 3);
+    RK_HALF(A, j + 2, i) = __builtin_shufflevector(c26, c26, 0, 1, 2, 3);
+    RK_HALF(A, j + 3, i) = __builtin_shufflevector(c37, c37, 0, 1, 2, 3);
+    RK_HALF(A, j + 4, i) = __builtin_shufflevector(c04, c04, 4, 5, 6, 7);
+    RK_HALF(A, j + 5, i) = __builtin_shufflevector(c15, c15, 4, 5, 6, 7);
+    RK_HALF(A, j + 6, i) = __builtin_shufflevector(c26, c26, 4, 5, 6, 7);
+    RK_HALF(A, j + 7, i) = __builtin_shufflevector(c37, c37, 4, 5, 6, 7);
+#else
+    int c;
+    for (c = 0; c < 8; ++c) {
+        A[j + c][i] = s0[c]; A[j + c][i + 1] = s1[c]; A[j + c][i + 2] = s2[c]; A[j + c][i + 3] = s3[c];
+    }
+#endif
+}
+/* one tile of 4 rows x 32 columns; its groups of 8 columns from tg on also store their transpose */
+static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j, int tg)
 {
     rank_k_vec s00 = RK_AT(A, i, j), s01 = RK_AT(A, i, j + 8), s02 = RK_AT(A, i, j + 16), s03 = RK_AT(A, i, j + 24);
     rank_k_vec s10 = RK_AT(A, i + 1, j), s11 = RK_AT(A, i + 1, j + 8), s12 = RK_AT(A, i + 1, j + 16), s13 = RK_AT(A, i + 1, j + 24);
@@ -257,35 +288,106 @@ static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], i
     RK_AT(A, i + 1, j) = s10; RK_AT(A, i + 1, j + 8) = s11; RK_AT(A, i + 1, j + 16) = s12; RK_AT(A, i + 1, j + 24) = s13;
     RK_AT(A, i + 2, j) = s20; RK_AT(A, i + 2, j + 8) = s21; RK_AT(A, i + 2, j + 16) = s22; RK_AT(A, i + 2, j + 24) = s23;
     RK_AT(A, i + 3, j) = s30; RK_AT(A, i + 3, j + 8) = s31; RK_AT(A, i + 3, j + 16) = s32; RK_AT(A, i + 3, j + 24) = s33;
+    if (tg <= 0) rank_k_put_transposed(A, i, j, s00, s10, s20, s30);
+    if (tg <= 1) rank_k_put_transposed(A, i, j + 8, s01, s11, s21, s31);
+    if (tg <= 2) rank_k_put_transposed(A, i, j + 16, s02, s12, s22, s32);
+    if (tg <= 3) rank_k_put_transposed(A, i, j + 24, s03, s13, s23, s33);
+}
+/* one group of 4 rows x 8 columns, and its transpose when t */
+static void rank_k_group(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j, int t)
+{
+    rank_k_vec s0 = RK_AT(A, i, j), s1 = RK_AT(A, i + 1, j), s2 = RK_AT(A, i + 2, j), s3 = RK_AT(A, i + 3, j);
+    int l;
+    for (l = 0; l < p; ++l) {
+        const rank_k_vec m0 = RK_AT(M, l, j);
+        s0 += G[l][i] * m0; s1 += G[l][i + 1] * m0; s2 += G[l][i + 2] * m0; s3 += G[l][i + 3] * m0;
+    }
+    RK_AT(A, i, j) = s0; RK_AT(A, i + 1, j) = s1; RK_AT(A, i + 2, j) = s2; RK_AT(A, i + 3, j) = s3;
+    if (t) rank_k_put_transposed(A, i, j, s0, s1, s2, s3);
 }
 #undef RK_AT
+#undef RK_HALF
 #else
-static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j)
+static void rank_k_group(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j, int t)
 {
-    double s[32];
+    double s[8];
     int r, k, l;
     for (r = 0; r < 4; ++r) {
-        for (k = 0; k < 32; ++k) s[k] = A[i + r][j + k];
+        for (k = 0; k < 8; ++k) s[k] = A[i + r][j + k];
         for (l = 0; l < p; ++l) {
             const double x = G[l][i + r];
-            for (k = 0; k < 32; ++k) s[k] += x * M[l][j + k];
+            for (k = 0; k < 8; ++k) s[k] += x * M[l][j + k];
         }
-        for (k = 0; k < 32; ++k) A[i + r][j + k] = s[k];
+        for (k = 0; k < 8; ++k) A[i + r][j + k] = s[k];
+        if (t)
+            for (k = 0; k < 8; ++k) A[j + k][i + r] = s[k];
     }
 }
-#endif
-static void rank_k_rows(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i0, int n)
+static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i, int j, int tg)
 {
-    const int full = n - n % 32; /* columns in whole tiles */
-    int i, j, r;
-    for (i = i0; i + 4 <= n; i += 4) {
-        for (j = i - i % 32; j < full; j += 32) rank_k_tile(A, p, G, M, i, j);
-        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, i + r > full ? i + r : full, n);
+    int g;
+    for (g = 0; g < 4; ++g) rank_k_group(A, p, G, M, i, j + 8 * g, g >= tg);
+}
+#endif
+static void rank_k_rows(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i0, int n, int t)
+{
+    const int full = n - n % 8; /* columns in whole groups */
+    int i, j, r, b;
+    for (i = i0; i + 4 <= full; i += 4) {
+        const int d = i - i % 8; /* the first column of these rows' square */
+        for (j = d; j + 32 <= full; j += 32) rank_k_tile(A, p, G, M, i, j, !t ? 4 : (j == d ? 1 : 0));
+        for (; j < full; j += 8) rank_k_group(A, p, G, M, i, j, t && j != d);
+        for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, full, n, t);
     }
-    for (; i < n; ++i) rank_k_row(A, p, G, M, i, i, n);
+    for (; i < n; ++i) rank_k_row(A, p, G, M, i, t ? full : i, n, 0); /* i >= full: inside the last square */
+    if (t == 2) /* each square's lower triangle := its upper one */
+        for (b = i0 - i0 % 8; b < n; b += 8)
+            for (i = b > i0 ? b : i0; i < n && i < b + 8; ++i)
+                for (j = b > i0 ? b : i0; j < i; ++j) A[i][j] = A[j][i];
 }
 
 /* ---- scalar measurement updates, deferred and applied in blocks (SEMANTICS.md "Blocked updates") ---- */
+/* lincov C runtime, block_rows.c: the n-sized sums of rows of a blocked update (SEMANTICS.md
+ * "Blocked updates"); needs N.  Pasted by lincov/codegen/c.py into every mission.c with
+ * measurements (the program stays one file). */
+/* Y[row] = sum_{q<nb} b[q] X[idx[q]] (rows of N; the terms in the order q = 0, 1, ...) */
+static void rows_times(double (*Y)[N], int row, double (*X)[N], const int *idx, const double *b, int nb)
+{
+    double *const y = Y[row];
+    int i, q;
+    for (i = 0; i < N; ++i) y[i] = 0.0;
+    for (q = 0; q < nb; ++q) {
+        const double *x = X[idx[q]];
+        const double c = b[q];
+        for (i = 0; i < N; ++i) y[i] += x[i] * c;
+    }
+}
+/* Y[r] = sum_{m<p} C[r * ldc + m] X[m] for the rows r < rows (rows of N; the terms in the order
+ * m = 0, 1, ..., from 0): the tiles above, the coefficients read from C */
+static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int ldc, double (*X)[N])
+{
+    const int full = N - N % 32;
+    int r, j, k, m, rr;
+    for (r = 0; r + 4 <= rows; r += 4)
+        for (j = 0; j < full; j += 32) {
+            double s[4][32];
+            for (rr = 0; rr < 4; ++rr)
+                for (k = 0; k < 32; ++k) s[rr][k] = 0.0;
+            for (m = 0; m < p; ++m)
+                for (rr = 0; rr < 4; ++rr) {
+                    const double x = C[(r + rr) * ldc + m];
+                    for (k = 0; k < 32; ++k) s[rr][k] += x * X[m][j + k];
+                }
+            for (rr = 0; rr < 4; ++rr)
+                for (k = 0; k < 32; ++k) Y[r + rr][j + k] = s[rr][k];
+        }
+    for (rr = 0; rr < rows; ++rr)
+        for (j = rr < r ? full : 0; j < N; ++j) {
+            double x = 0.0;
+            for (m = 0; m < p; ++m) x += C[rr * ldc + m] * X[m][j];
+            Y[rr][j] = x;
+        }
+}
 #define NBLOCK 8 /* updates a block (lincov.model.blocking) */
 static double blk_g[NBLOCK][N];
 static double blk_s[NBLOCK][NBLOCK];
@@ -297,33 +399,27 @@ static double blk_cf[NBLOCK][NBLOCK];
 static double blk_ci[NBLOCK][NBLOCK];
 static double blk_t[NBLOCK][NBLOCK];
 static int blk_p; /* deferred updates */
-static int lower_stale; /* updates write the upper triangle of E only */
 static void update_flush(void);
-static void rank_k_upper(double (*A)[N], int p, double (*G)[N], double (*M)[N]) { rank_k_rows(A, p, G, M, 0, N); }
+/* A += G' M on the upper triangle, mirrored into the lower one (rank_k.c; termwise: M = -G) */
+static void rank_k_symmetric(double (*A)[N], int p, double (*G)[N], double (*M)[N], int termwise)
+{ rank_k_rows(A, p, G, M, 0, N, termwise ? 1 : 2); }
+/* Y[r] = sum_{m<p} C[r][m] X[m] for r < p (rank_k.c) */
+static void block_rows_combine(double (*Y)[N], int p, double (*C)[NBLOCK], double (*X)[N])
+{ rows_combine(Y, p, p, &C[0][0], NBLOCK, X); }
 /* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
  * E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
 static double update(const int *idx, const double *b, int nb, double alpha2)
 {
-    int i, l, m, q;
+    int l, m, q;
     double s2;
     double kd;
     double x;
-    int c;
     int again;
     double y;
     again = 1;
     while (again) {
         again = 0;
-        /* g = E_0 b from the upper triangle of E (the block's start: E is not yet updated) */
-        for (i = 0; i < N; ++i)
-            blk_g[blk_p][i] = 0.0;
-        for (q = 0; q < nb; ++q) {
-            c = idx[q];
-            for (i = 0; i < c + 1; ++i)
-                blk_g[blk_p][i] += E[i][c] * b[q];
-            for (i = c + 1; i < N; ++i)
-                blk_g[blk_p][i] += E[c][i] * b[q];
-        }
+        rows_times(blk_g, blk_p, E, idx, b, nb); /* g = E_0 b = sum_q b[q] E[idx[q]] (E at the block's start, exactly symmetric: its rows) */
         /* S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p */
         for (l = 0; l < blk_p + 1; ++l) {
             x = 0.0;
@@ -373,13 +469,12 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
     }
     blk_a[blk_p] = alpha2;
     blk_p = blk_p + 1;
-    lower_stale = 1;
     if (blk_p == NBLOCK) {
         update_flush();
     }
     return (s2 > 0.0 ? sqrt(s2) : 0.0);
 }
-/* the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates") */
+/* the deferred updates applied to E as one block (SEMANTICS.md "Blocked updates") */
 static void update_flush(void)
 {
     int i, j, l, m, q, r;
@@ -445,21 +540,13 @@ static void update_flush(void)
                     blk_sh[q][m] = blk_ci[q][m];
             }
         }
-        /* M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product) */
-        for (l = 0; l < blk_p; ++l) {
-            for (j = 0; j < N; ++j)
-                blk_m[l][j] = 0.0;
-            for (m = 0; m < blk_p; ++m) {
-                x = blk_sh[l][m];
-                for (j = 0; j < N; ++j)
-                    blk_m[l][j] += x * blk_g[m][j];
-            }
-        }
+        /* M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored) */
+        block_rows_combine(blk_m, blk_p, blk_sh, blk_g);
         for (l = 0; l < blk_p; ++l) {
             for (j = 0; j < N; ++j)
                 blk_g[l][j] = 0.0 - blk_m[l][j];
         }
-        rank_k_upper(E, blk_p, blk_m, blk_g);
+        rank_k_symmetric(E, blk_p, blk_m, blk_g, 1);
         blk_p = 0;
     }
 }
@@ -548,7 +635,7 @@ static int cholesky_shifted(int m)
         if (k0 + kb < m) {
             for (i = 0; i < kb; ++i)
                 for (k = 0; k < m; ++k) Cpanel[i][k] = -Cw[k0 + i][k];
-            rank_k_rows(Cw, kb, &Cw[k0], Cpanel, k0 + kb, m);
+            rank_k_rows(Cw, kb, &Cw[k0], Cpanel, k0 + kb, m, 0);
         }
     }
     return 1;
@@ -793,7 +880,6 @@ int main(int argc, char **argv)
         propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */
         measurements_at(t1);
         update_flush(); /* the last block of the time */
-        if (lower_stale) { mirror(E); lower_stale = 0; } /* E <- symmetric again */
         output_at(t1); /* every step */
         while (c < NCOV && cov_step[c] == k + 1) { covariance_at(t1, k + 1); ++c; }
         if ((k + 1) % report == 0) { fprintf(stderr, "progress %.4f\n", (double)(k + 1) / (double)(n_grid - 1)); fflush(stderr); }

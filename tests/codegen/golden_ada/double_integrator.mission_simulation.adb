@@ -71,24 +71,6 @@ package body Mission_Simulation is
       end loop;
    end Mul_F;
 
-   Tile : constant := 32;  --  tiles of 32 x 32 keep the transposed reads in cache
-   --  A (J, I) := A (I, J) for J > I, by tiles: the lower triangle mirrors the upper one
-   procedure Mirror (A : in out Matrix_N) is
-      Ie, Je : Positive;
-   begin
-      for Ib in 0 .. (N - 1) / Tile loop
-         for Jb in Ib .. (N - 1) / Tile loop
-            Ie := Positive'Min (Ib * Tile + Tile, N);
-            Je := Positive'Min (Jb * Tile + Tile, N);
-            for I in Ib * Tile + 1 .. Ie loop
-               for J in Positive'Max (Jb * Tile + 1, I + 1) .. Je loop
-                  A (J, I) := A (I, J);
-               end loop;
-            end loop;
-         end loop;
-      end loop;
-   end Mirror;
-
    --  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',
    --  so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
    --  FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states
@@ -172,7 +154,6 @@ package body Mission_Simulation is
    Blk_Ci : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_T : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_P : Positive := 1;  --  deferred updates + 1
-   Lower_Stale : Boolean := False;  --  updates write the upper triangle of E only
    procedure Update_Flush;
    --  scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
    --  E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)
@@ -180,26 +161,13 @@ package body Mission_Simulation is
       S2 : Long_Float;
       Kd : Long_Float;
       X : Long_Float;
-      C : Positive;
       Again : Boolean;
       Y : Long_Float;
    begin
       Again := True;
       while Again loop
          Again := False;
-         --  g = E_0 b from the upper triangle of E (the block's start: E is not yet updated)
-         for I in 1 .. N loop
-            Blk_G (Blk_P, I) := 0.0;
-         end loop;
-         for Q in 1 .. Idx'Length loop
-            C := Idx (Q);
-            for I in 1 .. C loop
-               Blk_G (Blk_P, I) := Blk_G (Blk_P, I) + E (I, C) * B (Q);
-            end loop;
-            for I in C + 1 .. N loop
-               Blk_G (Blk_P, I) := Blk_G (Blk_P, I) + E (C, I) * B (Q);
-            end loop;
-         end loop;
+         Rows_Times (Blk_G, Blk_P, E, Idx, B, Idx'Length + 1);  --  g = E_0 b = sum_q b[q] E[idx[q]] (E at the block's start, exactly symmetric: its rows)
          --  S[l][p] = S[p][l] = g_l' b (= b_l' E_0 b) for the block's updates l <= p
          for L in 1 .. Blk_P loop
             X := 0.0;
@@ -254,13 +222,12 @@ package body Mission_Simulation is
       end if;
       Blk_A (Blk_P) := Alpha2;
       Blk_P := Blk_P + 1;
-      Lower_Stale := True;
       if Blk_P = N_Block + 1 then
          Update_Flush;
       end if;
       return (if S2 > 0.0 then Sqrt (S2) else 0.0);
    end Update;
-   --  the deferred updates applied to the upper triangle of E as one block (SEMANTICS.md "Blocked updates")
+   --  the deferred updates applied to E as one block (SEMANTICS.md "Blocked updates")
    procedure Update_Flush is
       X : Long_Float;
       Y : Long_Float;
@@ -334,24 +301,14 @@ package body Mission_Simulation is
                end loop;
             end if;
          end loop;
-         --  M = H = Sh G; G <- -H; E += H' (-H) over the upper triangle (one rank-k product)
-         for L in 1 .. Blk_P - 1 loop
-            for J in 1 .. N loop
-               Blk_M (L, J) := 0.0;
-            end loop;
-            for M in 1 .. Blk_P - 1 loop
-               X := Blk_Sh (L, M);
-               for J in 1 .. N loop
-                  Blk_M (L, J) := Blk_M (L, J) + X * Blk_G (M, J);
-               end loop;
-            end loop;
-         end loop;
+         --  M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored)
+         Block_Rows_Combine (Blk_M, Blk_P, Blk_Sh, Blk_G);
          for L in 1 .. Blk_P - 1 loop
             for J in 1 .. N loop
                Blk_G (L, J) := 0.0 - Blk_M (L, J);
             end loop;
          end loop;
-         Rank_K_Upper (E, Blk_P, Blk_M, Blk_G);
+         Rank_K_Symmetric (E, Blk_P, Blk_M, Blk_G, True);
          Blk_P := 1;
       end if;
    end Update_Flush;
@@ -569,10 +526,6 @@ package body Mission_Simulation is
          Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1
          Measurements_At (T1);
          Update_Flush;  --  the last block of the time
-         if Lower_Stale then  --  E <- symmetric again
-            Mirror (E);
-            Lower_Stale := False;
-         end if;
          Output_At (T1);  --  every step
          while C <= N_Cov and then Cov_Step (C) = K + 1 loop
             Covariance_At (T1, K + 1);

@@ -688,13 +688,18 @@ package body Lincov_Runtime is
    function Atan2 (Y, X : Long_Float) return Long_Float is
      (if X = 0.0 and then Y = 0.0 then 0.0 else Ada.Numerics.Long_Elementary_Functions.Arctan (Y, X));
 
-   procedure Rank_K_Upper (A : in out Matrix; Stop : Positive; G, M : Matrix) is
+   procedure Rank_K_Symmetric (A : in out Matrix; Stop : Positive; G, M : Matrix; Termwise : Boolean) is
       W : constant := 32;  --  columns a chunk, held in Acc over the terms (one row at a time; the C
-      --  runtime's rank_k.c takes four): each entry's terms in the same order, so the same numbers
+      --  runtime's rank_k.c takes four): each entry's terms in the same order, so the same numbers.
+      --  A chunk starts at the first column of its row's square of W x W on the diagonal, so it
+      --  also writes the square's entries left of the diagonal; a chunk right of the square stores
+      --  its transpose too, and the squares are computed whole and (unless Termwise: M = -G, so
+      --  each square's halves come out equal as they are) mirrored at the end: the lower triangle
+      --  is the upper one's mirror image, bit for bit
       N : constant Natural := A'Length (2);
       Full : constant Natural := N - N mod W;
       Acc : Real_Array (0 .. W - 1);
-      J : Positive;
+      J, D : Positive;
       X : Long_Float;
       --  the language's checks are off in the loops (they kept GNAT from vectorizing them, 8x
       --  slower); the shapes they rely on are checked once here
@@ -705,10 +710,11 @@ package body Lincov_Runtime is
         or else M'First (1) /= 1 or else M'First (2) /= 1 or else M'Length (2) /= N
         or else Stop - 1 > G'Length (1) or else Stop - 1 > M'Length (1)
       then
-         raise Constraint_Error with "Rank_K_Upper: the matrices' shapes do not match";
+         raise Constraint_Error with "Rank_K_Symmetric: the matrices' shapes do not match";
       end if;
       for I in 1 .. N loop
-         J := ((I - 1) / W) * W + 1;
+         D := ((I - 1) / W) * W + 1;
+         J := D;
          while J + W - 1 <= Full loop
             for K in 0 .. W - 1 loop
                Acc (K) := A (I, J + K);
@@ -722,16 +728,73 @@ package body Lincov_Runtime is
             for K in 0 .. W - 1 loop
                A (I, J + K) := Acc (K);
             end loop;
+            if J /= D then
+               for K in 0 .. W - 1 loop
+                  A (J + K, I) := Acc (K);
+               end loop;
+            end if;
             J := J + W;
          end loop;
-         for K in Integer'Max (I, Full + 1) .. N loop
+         for K in (if I <= Full then Full + 1 else D) .. N loop
             X := A (I, K);
             for L in 1 .. Stop - 1 loop
                X := X + G (L, I) * M (L, K);
             end loop;
             A (I, K) := X;
+            if I <= Full then
+               A (K, I) := X;
+            end if;
          end loop;
       end loop;
-   end Rank_K_Upper;
+      D := 1;
+      while not Termwise and then D <= N loop  --  each square's lower triangle := its upper one
+         for I in D + 1 .. Integer'Min (D + W - 1, N) loop
+            for K in D .. I - 1 loop
+               A (I, K) := A (K, I);
+            end loop;
+         end loop;
+         D := D + W;
+      end loop;
+   end Rank_K_Symmetric;
+
+   procedure Rows_Times (Y : in out Matrix; Row : Positive; X : Matrix; Idx : Index_Array; B : Real_Array; Stop : Positive) is
+      C : Positive;
+      W : Long_Float;
+   begin
+      for I in Y'Range (2) loop
+         Y (Row, I) := 0.0;
+      end loop;
+      for Q in 0 .. Stop - 2 loop
+         C := Idx (Idx'First + Q);
+         W := B (B'First + Q);
+         for I in Y'Range (2) loop
+            Y (Row, I) := Y (Row, I) + X (C, I) * W;
+         end loop;
+      end loop;
+   end Rows_Times;
+
+   procedure Block_Rows_Combine (Y : in out Matrix; Stop : Positive; C, X : Matrix) is
+      W : Long_Float;
+      pragma Suppress (All_Checks);  --  the shapes are checked once here
+   begin
+      if Y'First (1) /= 1 or else Y'First (2) /= 1 or else X'First (1) /= 1 or else X'First (2) /= 1
+        or else C'First (1) /= 1 or else C'First (2) /= 1 or else Y'Length (2) /= X'Length (2)
+        or else Stop - 1 > Y'Length (1) or else Stop - 1 > X'Length (1)
+        or else Stop - 1 > C'Length (1) or else Stop - 1 > C'Length (2)
+      then
+         raise Constraint_Error with "Block_Rows_Combine: the matrices' shapes do not match";
+      end if;
+      for R in 1 .. Stop - 1 loop
+         for J in Y'Range (2) loop
+            Y (R, J) := 0.0;
+         end loop;
+         for M in 1 .. Stop - 1 loop
+            W := C (R, M);
+            for J in Y'Range (2) loop
+               Y (R, J) := Y (R, J) + W * X (M, J);
+            end loop;
+         end loop;
+      end loop;
+   end Block_Rows_Combine;
 
 end Lincov_Runtime;

@@ -83,9 +83,16 @@ package Lincov_Runtime is
 
    --  ---- the rank-k product of a blocked update (SEMANTICS.md "Blocked updates"):
    --  A (I, J) := A (I, J) + sum over L in 1 .. Stop - 1 of G (L, I) * M (L, J), for J >= I
-   --  (the terms added in the order L = 1, 2, ...; a few entries left of the diagonal may be
-   --  written too: the caller mirrors the upper triangle into the lower one before reading it)
-   procedure Rank_K_Upper (A : in out Matrix; Stop : Positive; G, M : Matrix);
+   --  (the terms added in the order L = 1, 2, ...), then A (J, I) := A (I, J): the lower
+   --  triangle is the upper one's mirror image, bit for bit (Termwise: M = -G, the terms
+   --  themselves symmetric)
+   procedure Rank_K_Symmetric (A : in out Matrix; Stop : Positive; G, M : Matrix; Termwise : Boolean);
+   --  Y (Row) := sum over Q in 0 .. Stop - 2 of B (B'First + Q) * X (Idx (Idx'First + Q)) (rows; the
+   --  terms in that order, from 0)
+   procedure Rows_Times (Y : in out Matrix; Row : Positive; X : Matrix; Idx : Index_Array; B : Real_Array; Stop : Positive);
+   --  Y (R) := sum over M in 1 .. Stop - 1 of C (R, M) * X (M) for R in 1 .. Stop - 1 (rows; the
+   --  terms in that order, from 0)
+   procedure Block_Rows_Combine (Y : in out Matrix; Stop : Positive; C, X : Matrix);
 
    --  directory of the running program ("." when started without one)
    function Program_Directory return String;

@@ -31,7 +31,7 @@ static int cholesky_shifted(int m)
         if (k0 + kb < m) {
             for (i = 0; i < kb; ++i)
                 for (k = 0; k < m; ++k) Cpanel[i][k] = -Cw[k0 + i][k];
-            rank_k_rows(Cw, kb, &Cw[k0], Cpanel, k0 + kb, m);
+            rank_k_rows(Cw, kb, &Cw[k0], Cpanel, k0 + kb, m, 0);
         }
     }
     return 1;
