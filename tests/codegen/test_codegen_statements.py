@@ -441,8 +441,9 @@ def test_blocked_update_with_precise_measurements_against_extended_precision(see
     S + diag(alpha2), the change as -H'H) where rounding is amplified: a prior 1e4 times the
     unit-scaled sensitivities meets variances of 1e-6 .. 1e-3, 120 updates at one time in blocks
     of 16.  Reference: the sequential Joseph form in extended precision (tests/extended_reference.py).  Measured:
-    1.9e-10 .. 8.6e-10 on these seeds (the recursion of the "span" arrangement was 2e-9 .. 1.1e-8),
-    so 2e-9 bounds every entry relative to sqrt(E_ii E_jj), and every s2."""
+    6.1e-11 .. 5.4e-10 on seeds 0..7 (a Joseph-style correction of C^-1, since dropped, gave
+    1.7e-10 .. 9.0e-10; the recursion of the "span" arrangement was 2e-9 .. 1.1e-8), so 2e-9
+    bounds every entry relative to sqrt(E_ii E_jj), and every s2."""
     E0, updates = precise_measurements(seed)
     n = E0.shape[0]
     updates = [(idx.tolist(), b, a) for idx, b, a in updates]

@@ -305,13 +305,15 @@ def block_arrays(kind: str) -> dict[str, tuple[str, ...]]:
     shape, in the block size ``NBLOCK`` and the states ``N`` (``blk_p``, the number of deferred
     updates, is an index the printers declare too)."""
     sq = ("NBLOCK", "NBLOCK")
-    out = {"blk_g": ("NBLOCK", "N"), "blk_s": sq, "blk_l": sq, "blk_sh": sq, "blk_a": ("NBLOCK",)}
+    out = {"blk_g": ("NBLOCK", "N"), "blk_s": sq, "blk_sh": sq}
+    if kind != "kalman":
+        out["blk_a"] = ("NBLOCK",)
     if kind == "consider":
-        out.update({"blk_w": ("NBLOCK", "N"), "blk_x": ("NBLOCK", "N"), "blk_u": ("N",)})
+        out.update({"blk_l": sq, "blk_w": ("NBLOCK", "N"), "blk_x": ("NBLOCK", "N"), "blk_u": ("N",)})
     elif kind == "kalman":
-        out.update({"blk_m": ("NBLOCK", "N"), "blk_cf": sq, "blk_ci": sq, "blk_t": sq})
+        out.update({"blk_m": ("NBLOCK", "N"), "blk_cf": sq, "blk_ci": sq})
     else:
-        out.update({"blk_m": ("NBLOCK", "N"), "blk_r": sq, "blk_cv": sq, "blk_t": sq,
+        out.update({"blk_l": sq, "blk_m": ("NBLOCK", "N"), "blk_r": sq, "blk_cv": sq, "blk_t": sq,
                     "blk_c": ("NBLOCK",), "blk_kh": ("NBLOCK",)})
     return out
 
@@ -326,7 +328,10 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
 
     With E_0 the block's start and g_j = E_0 b_j (from E's rows: E stays exactly symmetric):
 
-    * without consider states (``consider`` empty) every U_j lies in the span of the g_i:
+    * without consider states and underweighting (``kalman``) each update adds its row to the
+      Cholesky factor C of ``S + diag(alpha2)`` and to C^-1, ``s2_j = C_jj (C^-1[j] . S[:, j])``,
+      and the block is ``E -= H' H`` with ``H = C^-1 G`` (one rank-k product);
+    * with underweighting and no consider states (``span``) every U_j lies in the span of the g_i:
       U_j = sum_i R[j][i] g_i with R from the k x k matrix S[l][j] = g_l' b_j,
       ``R[j] = e_j + sum_{i<j} c_i (R[i] . S[:, j]) R[i]``, ``s2_j = R[j] . S[:, j]`` and
       c_j the form's rank-one coefficient (``E_new = E + c U U'``); the block is Joseph's
@@ -441,9 +446,9 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
         While(again, tuple(row)),
         Assign(kd, add(s2, Var("alpha2"))),
         If(Logic("not", Cmp(">", kd, Lit(0.0))), (Comment("U = 0: every form leaves E unchanged"), Return(sigma))),
-        Assign(e("blk_a", P), Var("alpha2")),
     ]
     if kind != "kalman":
+        body.append(Assign(e("blk_a", P), Var("alpha2")))
         body.append(Assign(kh, add(mul(add(Lit(1.0), Lit(beta)), s2), Var("alpha2"))))
     if kind == "span":
         body.append(Comment({
@@ -486,47 +491,12 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
          "E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0)"))
 
     # ---- the block
-    ok = BoolVar("ok")
     if kind == "kalman":
         flush = [
-            Comment("Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic)"),
-            For(q, ix(0), ix(P), (For(r, ix(0), ix(P), (Assign(e("blk_sh", q, r), e("blk_s", q, r)),)),
-                                  Assign(e("blk_sh", q, q), add(e("blk_sh", q, q), e("blk_a", q))))),
+            Comment("Sh = C^-1 (lower triangular, zeros above): the change is -G' M^-1 G = -H' H with H = C^-1 G"),
             For(q, ix(0), ix(P), (
-                For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), Lit(0.0)),)),
-                For(r, ix(0), ix(q) + 1, (
-                    Assign(x, e("blk_ci", q, r)),
-                    For(m, ix(0), ix(P), (Assign(e("blk_t", q, m), add(e("blk_t", q, m), mul(x, e("blk_sh", r, m)))),)),
-                )),
-            )),
-            For(q, ix(0), ix(P), (For(m, ix(0), ix(P), (
-                Assign(x, Lit(0.0)),
-                For(r, ix(0), ix(m) + 1, (Assign(x, add(x, mul(e("blk_t", q, r), e("blk_ci", m, r)))),)),
-                Assign(e("blk_l", q, m), Bin("-", Cond(IxEq(ix(q), ix(m)), Lit(2.0), Lit(0.0)), x)),
-            )),)),
-            Comment("Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G:"),
-            Comment("Joseph's product of the block, first-order insensitive to rounding in C^-1"),
-            Assign(ok, BoolLit(True)),
-            For(j, ix(0), ix(P), (
-                Assign(x, e("blk_l", j, j)),
-                For(m, ix(0), ix(j), (Assign(x, Bin("-", x, mul(e("blk_l", j, m), e("blk_l", j, m)))),)),
-                If(Cmp(">", x, Lit(0.0)), (
-                    Assign(x, Fn("sqrt", (x,))),
-                    Assign(e("blk_l", j, j), x),
-                    For(i, ix(j) + 1, ix(P), (
-                        Assign(y, e("blk_l", i, j)),
-                        For(m, ix(0), ix(j), (Assign(y, Bin("-", y, mul(e("blk_l", i, m), e("blk_l", j, m)))),)),
-                        Assign(e("blk_l", i, j), Bin("/", y, x)),
-                    )),
-                ), (Assign(ok, BoolLit(False)),)),
-            )),
-            Comment("Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G)"),
-            For(q, ix(0), ix(P), (
-                For(m, ix(0), ix(P), (Assign(e("blk_sh", q, m), Lit(0.0)),)),
-                If(ok, (For(r, ix(q), ix(P), (
-                    Assign(x, e("blk_l", r, q)),
-                    For(m, ix(0), ix(r) + 1, (Assign(e("blk_sh", q, m), add(e("blk_sh", q, m), mul(x, e("blk_ci", r, m)))),)),
-                )),), (For(m, ix(0), ix(q) + 1, (Assign(e("blk_sh", q, m), e("blk_ci", q, m)),)),)),
+                For(m, ix(0), ix(q) + 1, (Assign(e("blk_sh", q, m), e("blk_ci", q, m)),)),
+                For(m, ix(q) + 1, ix(P), (Assign(e("blk_sh", q, m), Lit(0.0)),)),
             )),
             Comment("M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored)"),
             coefficients_times("blk_m", "blk_sh", "blk_g"),
@@ -593,7 +563,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
             Call("rank_k_symmetric", (Name("E"), ix(P), Name("blk_x"), Name("blk_w"), BoolLit(False))),
         ]
     flush.append(SetIndex(P, ix(0)))
-    flush_locals = [Local("x", "real")] + ([Local("y", "real"), Local("ok", "bool")] if kind == "kalman" else [])
+    flush_locals = [] if kind == "kalman" else [Local("x", "real")]
     update_flush = Function(
         "update_flush", (), None, tuple(flush_locals),
         (If(Logic("not", IxEq(ix(P), ix(0))), tuple(flush)),),

@@ -391,13 +391,10 @@ static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int l
 #define NBLOCK 8 /* updates a block (lincov.model.blocking) */
 static double blk_g[NBLOCK][N];
 static double blk_s[NBLOCK][NBLOCK];
-static double blk_l[NBLOCK][NBLOCK];
 static double blk_sh[NBLOCK][NBLOCK];
-static double blk_a[NBLOCK];
 static double blk_m[NBLOCK][N];
 static double blk_cf[NBLOCK][NBLOCK];
 static double blk_ci[NBLOCK][NBLOCK];
-static double blk_t[NBLOCK][NBLOCK];
 static int blk_p; /* deferred updates */
 static void update_flush(void);
 /* A += G' M on the upper triangle, mirrored into the lower one (rank_k.c; termwise: M = -G) */
@@ -467,7 +464,6 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
         /* U = 0: every form leaves E unchanged */
         return (s2 > 0.0 ? sqrt(s2) : 0.0);
     }
-    blk_a[blk_p] = alpha2;
     blk_p = blk_p + 1;
     if (blk_p == NBLOCK) {
         update_flush();
@@ -477,68 +473,14 @@ static double update(const int *idx, const double *b, int nb, double alpha2)
 /* the deferred updates applied to E as one block (SEMANTICS.md "Blocked updates") */
 static void update_flush(void)
 {
-    int i, j, l, m, q, r;
-    double x;
-    double y;
-    int ok;
+    int j, l, m, q;
     if (!(blk_p == 0)) {
-        /* Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic) */
+        /* Sh = C^-1 (lower triangular, zeros above): the change is -G' M^-1 G = -H' H with H = C^-1 G */
         for (q = 0; q < blk_p; ++q) {
-            for (r = 0; r < blk_p; ++r)
-                blk_sh[q][r] = blk_s[q][r];
-            blk_sh[q][q] += blk_a[q];
-        }
-        for (q = 0; q < blk_p; ++q) {
-            for (m = 0; m < blk_p; ++m)
-                blk_t[q][m] = 0.0;
-            for (r = 0; r < q + 1; ++r) {
-                x = blk_ci[q][r];
-                for (m = 0; m < blk_p; ++m)
-                    blk_t[q][m] += x * blk_sh[r][m];
-            }
-        }
-        for (q = 0; q < blk_p; ++q) {
-            for (m = 0; m < blk_p; ++m) {
-                x = 0.0;
-                for (r = 0; r < m + 1; ++r)
-                    x += blk_t[q][r] * blk_ci[m][r];
-                blk_l[q][m] = (q == m ? 2.0 : 0.0) - x;
-            }
-        }
-        /* Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G: */
-        /* Joseph's product of the block, first-order insensitive to rounding in C^-1 */
-        ok = 1;
-        for (j = 0; j < blk_p; ++j) {
-            x = blk_l[j][j];
-            for (m = 0; m < j; ++m)
-                x -= blk_l[j][m] * blk_l[j][m];
-            if (x > 0.0) {
-                x = sqrt(x);
-                blk_l[j][j] = x;
-                for (i = j + 1; i < blk_p; ++i) {
-                    y = blk_l[i][j];
-                    for (m = 0; m < j; ++m)
-                        y -= blk_l[i][m] * blk_l[j][m];
-                    blk_l[i][j] = y / x;
-                }
-            } else {
-                ok = 0;
-            }
-        }
-        /* Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G) */
-        for (q = 0; q < blk_p; ++q) {
-            for (m = 0; m < blk_p; ++m)
+            for (m = 0; m < q + 1; ++m)
+                blk_sh[q][m] = blk_ci[q][m];
+            for (m = q + 1; m < blk_p; ++m)
                 blk_sh[q][m] = 0.0;
-            if (ok) {
-                for (r = q; r < blk_p; ++r) {
-                    x = blk_l[r][q];
-                    for (m = 0; m < r + 1; ++m)
-                        blk_sh[q][m] += x * blk_ci[r][m];
-                }
-            } else {
-                for (m = 0; m < q + 1; ++m)
-                    blk_sh[q][m] = blk_ci[q][m];
-            }
         }
         /* M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored) */
         block_rows_combine(blk_m, blk_p, blk_sh, blk_g);

@@ -146,13 +146,10 @@ package body Mission_Simulation is
    N_Block : constant := 8;  --  updates a block (lincov.model.blocking)
    Blk_G : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
    Blk_S : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
-   Blk_L : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_Sh : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
-   Blk_A : Real_Array (1 .. N_Block) := (others => 0.0);
    Blk_M : Matrix (1 .. N_Block, 1 .. N) := (others => (others => 0.0));
    Blk_Cf : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_Ci : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
-   Blk_T : Matrix (1 .. N_Block, 1 .. N_Block) := (others => (others => 0.0));
    Blk_P : Positive := 1;  --  deferred updates + 1
    procedure Update_Flush;
    --  scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
@@ -220,7 +217,6 @@ package body Mission_Simulation is
          --  U = 0: every form leaves E unchanged
          return (if S2 > 0.0 then Sqrt (S2) else 0.0);
       end if;
-      Blk_A (Blk_P) := Alpha2;
       Blk_P := Blk_P + 1;
       if Blk_P = N_Block + 1 then
          Update_Flush;
@@ -229,77 +225,16 @@ package body Mission_Simulation is
    end Update;
    --  the deferred updates applied to E as one block (SEMANTICS.md "Blocked updates")
    procedure Update_Flush is
-      X : Long_Float;
-      Y : Long_Float;
-      Ok : Boolean;
    begin
       if not (Blk_P = 1) then
-         --  Sh = M = S + diag(alpha2); T = C^-1 M; L = 2I - P, P = T C^-T (= I in exact arithmetic)
+         --  Sh = C^-1 (lower triangular, zeros above): the change is -G' M^-1 G = -H' H with H = C^-1 G
          for Q in 1 .. Blk_P - 1 loop
-            for R in 1 .. Blk_P - 1 loop
-               Blk_Sh (Q, R) := Blk_S (Q, R);
+            for M in 1 .. Q loop
+               Blk_Sh (Q, M) := Blk_Ci (Q, M);
             end loop;
-            Blk_Sh (Q, Q) := Blk_Sh (Q, Q) + Blk_A (Q);
-         end loop;
-         for Q in 1 .. Blk_P - 1 loop
-            for M in 1 .. Blk_P - 1 loop
-               Blk_T (Q, M) := 0.0;
-            end loop;
-            for R in 1 .. Q loop
-               X := Blk_Ci (Q, R);
-               for M in 1 .. Blk_P - 1 loop
-                  Blk_T (Q, M) := Blk_T (Q, M) + X * Blk_Sh (R, M);
-               end loop;
-            end loop;
-         end loop;
-         for Q in 1 .. Blk_P - 1 loop
-            for M in 1 .. Blk_P - 1 loop
-               X := 0.0;
-               for R in 1 .. M loop
-                  X := X + Blk_T (Q, R) * Blk_Ci (M, R);
-               end loop;
-               Blk_L (Q, M) := (if Q = M then 2.0 else 0.0) - X;
-            end loop;
-         end loop;
-         --  Lp Lp' = 2I - P (Cholesky, in L's lower triangle); the change is -H' H with H = Lp' C^-1 G:
-         --  Joseph's product of the block, first-order insensitive to rounding in C^-1
-         Ok := True;
-         for J in 1 .. Blk_P - 1 loop
-            X := Blk_L (J, J);
-            for M in 1 .. J - 1 loop
-               X := X - Blk_L (J, M) * Blk_L (J, M);
-            end loop;
-            if X > 0.0 then
-               X := Sqrt (X);
-               Blk_L (J, J) := X;
-               for I in J + 1 .. Blk_P - 1 loop
-                  Y := Blk_L (I, J);
-                  for M in 1 .. J - 1 loop
-                     Y := Y - Blk_L (I, M) * Blk_L (J, M);
-                  end loop;
-                  Blk_L (I, J) := Y / X;
-               end loop;
-            else
-               Ok := False;
-            end if;
-         end loop;
-         --  Sh = Lp' C^-1 (C^-1 alone if 2I - P was not positive definite: the plain -G' M^-1 G)
-         for Q in 1 .. Blk_P - 1 loop
-            for M in 1 .. Blk_P - 1 loop
+            for M in Q + 1 .. Blk_P - 1 loop
                Blk_Sh (Q, M) := 0.0;
             end loop;
-            if Ok then
-               for R in Q .. Blk_P - 1 loop
-                  X := Blk_L (R, Q);
-                  for M in 1 .. R loop
-                     Blk_Sh (Q, M) := Blk_Sh (Q, M) + X * Blk_Ci (R, M);
-                  end loop;
-               end loop;
-            else
-               for M in 1 .. Q loop
-                  Blk_Sh (Q, M) := Blk_Ci (Q, M);
-               end loop;
-            end if;
          end loop;
          --  M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored)
          Block_Rows_Combine (Blk_M, Blk_P, Blk_Sh, Blk_G);
