@@ -180,8 +180,8 @@ def _blocked_env(n: int, nblock: int, beta: float, consider=()) -> dict:
     def rows_times(Y, row, X, idx, b, nb):
         Y[row] = b[:nb] @ X[np.asarray(idx[:nb])]
 
-    def block_rows_combine(Y, p, C, X):
-        Y[:p] = C[:p, :p] @ X[:p]
+    def block_rows_combine(Y, p, C, X, lower):
+        Y[:p] = (np.tril(C[:p, :p]) if lower else C[:p, :p]) @ X[:p]
 
     env.update(rank_k_symmetric=rank_k_symmetric, rows_times=rows_times, block_rows_combine=block_rows_combine)
     return env

@@ -8,7 +8,8 @@ comparison is bit for bit:
   below keep contraction off).  t = 1 (M = -G) and t = 2 must leave the lower triangle the exact
   mirror image of the upper one; t = 0 must not touch the rows above i0 nor the lower triangle
   outside the diagonal squares.
-* ``rows_times`` and ``rows_combine``: sums of scaled rows, in order, from 0.
+* ``rows_times`` and ``rows_combine``: sums of scaled rows, in order, from 0 (``rows_combine``
+  with a lower-triangular C too, each row's sum stopping at its diagonal).
 
 Sizes cover n below one group of 8, around the tile width of 32 and not multiples of 8; each
 kernel is built twice, with GNU C's vector types (-march=native) and with the plain C99 loops
@@ -41,7 +42,7 @@ int main(void)
     get(A, sizeof A); get(G, sizeof G); get(M, sizeof M); get(C, sizeof C); get(idx, sizeof idx); get(b, sizeof b);
     if (what == 0) rank_k_rows(A, p, G, M, i0, n, t);
     else if (what == 1) rows_times(A, i0, G, idx, b, p);
-    else rows_combine(A, t, p, C, 64, G);
+    else rows_combine(A, t, p, C, 64, G, what == 3);
     fwrite(A, sizeof A, 1, stdout);
     return 0;
 }
@@ -131,8 +132,15 @@ def test_rows_times_and_rows_combine_add_the_rows_in_order(build, n):
     Y = np.zeros((rows, n))
     for m in range(p):
         Y = Y + C[:, m:m + 1] * X[m]
+    L = np.tril(C)  # lower triangular, zeros above the diagonal; each row's sum stops at m = r
+    YL = np.zeros((rows, n))
+    for r in range(rows):
+        for m in range(min(p, r + 1)):
+            YL[r] = YL[r] + L[r, m] * X[m]
     for flags in (VECTOR, PLAIN):
         got = _run(build(n, flags), n, 1, 7, 0, 2, A, X, None, idx=idx, b=b)
         assert np.array_equal(got[2], want) and np.array_equal(np.delete(got, 2, axis=0), np.delete(A, 2, axis=0))
         got = _run(build(n, flags), n, 2, p, rows, 0, A, X, None, C=C.ravel())
         assert np.array_equal(got[:rows], Y) and np.array_equal(got[rows:], A[rows:])
+        got = _run(build(n, flags), n, 3, p, rows, 0, A, X, None, C=L.ravel())
+        assert np.array_equal(got[:rows], YL) and np.array_equal(got[rows:], A[rows:])

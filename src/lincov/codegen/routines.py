@@ -363,10 +363,11 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
     def mul(a, b):
         return Bin("*", a, b)
 
-    def coefficients_times(dst: str, coef: str, src: str) -> Call:
+    def coefficients_times(dst: str, coef: str, src: str, lower: bool = False) -> Call:
         """dst[l] = sum_m coef[l][m] src[m] for the block's rows l (src, dst: rows of N; the
-        terms in the order m = 0, 1, ... from 0), by the runtimes' tiles."""
-        return Call("block_rows_combine", (Name(dst), ix(P), Name(coef), Name(src)))
+        terms in the order m = 0, 1, ... from 0; ``lower``: coef is lower triangular, with zeros
+        above the diagonal, and the sums stop at m = l), by the runtimes' tiles."""
+        return Call("block_rows_combine", (Name(dst), ix(P), Name(coef), Name(src), BoolLit(lower)))
 
     def half_m(into: str) -> For:
         """into = (S + diag(alpha2)) / 2 over the block."""
@@ -499,7 +500,7 @@ def blocked_update(form: str, beta: float, consider: tuple[int, ...], shrink_lim
                 For(m, ix(q) + 1, ix(P), (Assign(e("blk_sh", q, m), Lit(0.0)),)),
             )),
             Comment("M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored)"),
-            coefficients_times("blk_m", "blk_sh", "blk_g"),
+            coefficients_times("blk_m", "blk_sh", "blk_g", lower=True),
             For(l, ix(0), ix(P), (For(j, ix(0), N, (Assign(e("blk_g", l, j), Bin("-", Lit(0.0), e("blk_m", l, j))),)),)),
             Call("rank_k_symmetric", (Name("E"), ix(P), Name("blk_m"), Name("blk_g"), BoolLit(True))),
         ]

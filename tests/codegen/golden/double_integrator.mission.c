@@ -363,17 +363,20 @@ static void rows_times(double (*Y)[N], int row, double (*X)[N], const int *idx, 
     }
 }
 /* Y[r] = sum_{m<p} C[r * ldc + m] X[m] for the rows r < rows (rows of N; the terms in the order
- * m = 0, 1, ..., from 0): the tiles above, the coefficients read from C */
-static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int ldc, double (*X)[N])
+ * m = 0, 1, ..., from 0), in tiles of 4 rows x 32 columns; lower: C is lower triangular, so the
+ * sum of row r stops at m = r (a tile's at its last row, over the zeros C holds above the
+ * diagonal) */
+static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int ldc, double (*X)[N], int lower)
 {
     const int full = N - N % 32;
-    int r, j, k, m, rr;
-    for (r = 0; r + 4 <= rows; r += 4)
+    int r, j, k, m, rr, mp;
+    for (r = 0; r + 4 <= rows; r += 4) {
+        mp = lower && r + 4 < p ? r + 4 : p;
         for (j = 0; j < full; j += 32) {
             double s[4][32];
             for (rr = 0; rr < 4; ++rr)
                 for (k = 0; k < 32; ++k) s[rr][k] = 0.0;
-            for (m = 0; m < p; ++m)
+            for (m = 0; m < mp; ++m)
                 for (rr = 0; rr < 4; ++rr) {
                     const double x = C[(r + rr) * ldc + m];
                     for (k = 0; k < 32; ++k) s[rr][k] += x * X[m][j + k];
@@ -381,12 +384,15 @@ static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int l
             for (rr = 0; rr < 4; ++rr)
                 for (k = 0; k < 32; ++k) Y[r + rr][j + k] = s[rr][k];
         }
-    for (rr = 0; rr < rows; ++rr)
+    }
+    for (rr = 0; rr < rows; ++rr) {
+        mp = lower && rr + 1 < p ? rr + 1 : p;
         for (j = rr < r ? full : 0; j < N; ++j) {
             double x = 0.0;
-            for (m = 0; m < p; ++m) x += C[rr * ldc + m] * X[m][j];
+            for (m = 0; m < mp; ++m) x += C[rr * ldc + m] * X[m][j];
             Y[rr][j] = x;
         }
+    }
 }
 #define NBLOCK 8 /* updates a block (lincov.model.blocking) */
 static double blk_g[NBLOCK][N];
@@ -400,9 +406,9 @@ static void update_flush(void);
 /* A += G' M on the upper triangle, mirrored into the lower one (rank_k.c; termwise: M = -G) */
 static void rank_k_symmetric(double (*A)[N], int p, double (*G)[N], double (*M)[N], int termwise)
 { rank_k_rows(A, p, G, M, 0, N, termwise ? 1 : 2); }
-/* Y[r] = sum_{m<p} C[r][m] X[m] for r < p (rank_k.c) */
-static void block_rows_combine(double (*Y)[N], int p, double (*C)[NBLOCK], double (*X)[N])
-{ rows_combine(Y, p, p, &C[0][0], NBLOCK, X); }
+/* Y[r] = sum_{m<p} C[r][m] X[m] for r < p (block_rows.c; lower: C lower triangular) */
+static void block_rows_combine(double (*Y)[N], int p, double (*C)[NBLOCK], double (*X)[N], int lower)
+{ rows_combine(Y, p, p, &C[0][0], NBLOCK, X, lower); }
 /* scalar measurement update (thesis 2.3.2, 2.5.2; SEMANTICS.md), deferred: s2 = b' E_{j-1} b now,
  * E in blocks by update_flush; residual_sigma = sqrt(s2) (a rounding-negative s2 reads as 0) */
 static double update(const int *idx, const double *b, int nb, double alpha2)
@@ -483,7 +489,7 @@ static void update_flush(void)
                 blk_sh[q][m] = 0.0;
         }
         /* M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored) */
-        block_rows_combine(blk_m, blk_p, blk_sh, blk_g);
+        block_rows_combine(blk_m, blk_p, blk_sh, blk_g, 1);
         for (l = 0; l < blk_p; ++l) {
             for (j = 0; j < N; ++j)
                 blk_g[l][j] = 0.0 - blk_m[l][j];

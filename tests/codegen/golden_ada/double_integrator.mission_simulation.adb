@@ -237,7 +237,7 @@ package body Mission_Simulation is
             end loop;
          end loop;
          --  M = H = Sh G; G <- -H; E += H' (-H) (one rank-k product on the upper triangle, mirrored)
-         Block_Rows_Combine (Blk_M, Blk_P, Blk_Sh, Blk_G);
+         Block_Rows_Combine (Blk_M, Blk_P, Blk_Sh, Blk_G, True);
          for L in 1 .. Blk_P - 1 loop
             for J in 1 .. N loop
                Blk_G (L, J) := 0.0 - Blk_M (L, J);

@@ -773,7 +773,7 @@ package body Lincov_Runtime is
       end loop;
    end Rows_Times;
 
-   procedure Block_Rows_Combine (Y : in out Matrix; Stop : Positive; C, X : Matrix) is
+   procedure Block_Rows_Combine (Y : in out Matrix; Stop : Positive; C, X : Matrix; Lower : Boolean) is
       W : Long_Float;
       pragma Suppress (All_Checks);  --  the shapes are checked once here
    begin
@@ -788,7 +788,7 @@ package body Lincov_Runtime is
          for J in Y'Range (2) loop
             Y (R, J) := 0.0;
          end loop;
-         for M in 1 .. Stop - 1 loop
+         for M in 1 .. (if Lower then R else Stop - 1) loop
             W := C (R, M);
             for J in Y'Range (2) loop
                Y (R, J) := Y (R, J) + W * X (M, J);

@@ -90,9 +90,9 @@ package Lincov_Runtime is
    --  Y (Row) := sum over Q in 0 .. Stop - 2 of B (B'First + Q) * X (Idx (Idx'First + Q)) (rows; the
    --  terms in that order, from 0)
    procedure Rows_Times (Y : in out Matrix; Row : Positive; X : Matrix; Idx : Index_Array; B : Real_Array; Stop : Positive);
-   --  Y (R) := sum over M in 1 .. Stop - 1 of C (R, M) * X (M) for R in 1 .. Stop - 1 (rows; the
-   --  terms in that order, from 0)
-   procedure Block_Rows_Combine (Y : in out Matrix; Stop : Positive; C, X : Matrix);
+   --  Y (R) := sum over M in 1 .. Stop - 1 (Lower: C lower triangular, M in 1 .. R) of
+   --  C (R, M) * X (M) for R in 1 .. Stop - 1 (rows; the terms in that order, from 0)
+   procedure Block_Rows_Combine (Y : in out Matrix; Stop : Positive; C, X : Matrix; Lower : Boolean);
 
    --  directory of the running program ("." when started without one)
    function Program_Directory return String;
