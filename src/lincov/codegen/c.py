@@ -24,7 +24,7 @@ from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, bl
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
-from lincov.codegen.sparsity import DiagonalRun, active_runs, component_tables, inactive_read, product_steps, q_steps
+from lincov.codegen.sparsity import DiagonalRun, component_tables, panel_plan, product_steps, q_steps
 
 INDENT = "    "
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -393,41 +393,6 @@ def print_program(model: CodeModel, version: str = "") -> str:
     matrix_fn("dynamics_at", "time-varying entries of F and Q at a stage time (thesis 4.4.2)",
               [("F", m.F_blocks), ("Q", m.Q_blocks)], False)
 
-    # ---- F X, block by block (rk4 only: stm works with the component blocks)
-    mul_start = len(L)
-    add("/* Y = F A through the non-zero blocks of F only (thesis 2.5.2); rows of F that are")
-    add(" * all zero are never written, so Y must be an array used only here (static zero). */")
-    add("static void mul_F(double (*A)[N], double (*Y)[N])")
-    add("{")
-    add(f"{INDENT}int i, j;")
-    assigned: set[int] = set()
-    mul_lines = []
-    uses_i = False
-    ranges = {}
-    for blk in m.F_blocks:
-        ranges.setdefault(blk.label, _range_label(blk, "F"))
-    for pb in m.F_product:
-        mul_lines.append(f"{INDENT}/* {ranges.get(pb.label, c_comment(pb.label))} */")
-        for step in product_steps(pb.rows, assigned):
-            if isinstance(step, DiagonalRun):  # diagonal-only rows, all first written here: one loop
-                mul_lines.append(f"{INDENT}for (i = {step.first}; i < {step.stop}; ++i)")
-                mul_lines.append(f"{INDENT}{INDENT}for (j = 0; j < N; ++j) Y[i][j] = F[i][i] * A[i][j];")
-                uses_i = True
-                continue
-            r = step.row
-            op = "+=" if step.accumulate else "="
-            terms = " + ".join(f"F[{r.row}][{c}] * A[{c}][j]" for c in r.cols)
-            mul_lines.append(f"{INDENT}for (j = 0; j < N; ++j) Y[{r.row}][j] {op} {terms};")
-    if not uses_i:
-        add(f"{INDENT}(void)i;")
-    if not m.F_product:
-        add(f"{INDENT}(void)j; (void)A; (void)Y; (void)F; /* F = 0 */")
-    L.extend(mul_lines)
-    add("}")
-    add("")
-    if m.integrator != "rk4":
-        del L[mul_start:]
-
     # ---- Q added through its non-zero entries only (stm: the step's Q0, Qm, Q1)
     q_start = len(L)
     add("/* out += Q through the non-zero entries of Q only (symmetric: upper entries added twice) */")
@@ -470,17 +435,16 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add("}")
     add("")
     if m.integrator == "rk4":
-        active = active_runs(n, m.F_product, m.Q_blocks)
-        L.extend(_lyapunov_lines(m, active))
-        add("")
+        plan = panel_plan(n, m.F_product, m.Q_blocks, m.F_components)
+        if plan.panels:  # (F = 0 and Q = 0: E never changes)
+            L.extend(_panel_lines(m, plan))
+            add("")
 
     # ---- propagation
     add("/* ---- covariance propagation over one step (SEMANTICS.md); every step below is")
     add(" * elementwise on symmetric matrices, so E stays exactly symmetric ---- */")
     if m.integrator == "rk4":
-        if active:  # (F = 0 and Q = 0: E never changes)
-            add("static double Kacc[N][N], X[N][N];")
-        L.extend(_STATEMENTS.function(rk4_propagate(active, n, inactive_read(m, active))))
+        L.extend(_STATEMENTS.function(rk4_propagate(plan)))
     else:
         comps = m.F_components
         comp_of, first, members = component_tables(n, comps)
@@ -856,83 +820,193 @@ def _specific_force_used(m: CodeModel) -> set[int]:
     return used
 
 
-#: rows of FXT a block of the transpose writes (64 rows of four columns: 64 cache lines)
-_TRANSPOSE_ROWS = 64
-
-
-def _transpose_lines(rows: tuple[int, int], cols: tuple[int, int]) -> list[str]:
-    """FXT[i][j] = FX[j][i] for i in ``rows`` and j in ``cols`` (``(first, stop)``): four
-    columns at a time along each row (four contiguous stores, four loads from four rows of
-    FX), the last columns one by one; every bound a constant.  (Measured on B2 with GCC
-    -O3 -march=native -mprefer-vector-width=512: 12% faster over the whole program than
-    4 x 4 tiles through a local, which over few rows GCC unrolls into a spilling shuffle net.)"""
-    (r0, r1), (c0, c1) = rows, cols
-    c4 = c0 + (c1 - c0) // 4 * 4
-    out = [f"{INDENT}/* FXT = FX' on the rows {r0}..{r1 - 1} and columns {c0}..{c1 - 1} */"]
-    if c4 > c0:
-        body = [f"{INDENT}for (jb = {c0}; jb < {c4}; jb += 4)",
-                f"{INDENT}{INDENT}for (i = {r0}; i < {r1}; ++i) {{",
-                f"{INDENT}{INDENT}{INDENT}FXT[i][jb] = FX[jb][i];",
-                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 1] = FX[jb + 1][i];",
-                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 2] = FX[jb + 2][i];",
-                f"{INDENT}{INDENT}{INDENT}FXT[i][jb + 3] = FX[jb + 3][i];",
-                f"{INDENT}{INDENT}}}"]
-        if r1 - r0 > _TRANSPOSE_ROWS:
-            # by blocks of rows: the block's rows of FXT stay in cache while four columns at a
-            # time are written to each (B3 n = 1600: row by row, every store missed the cache)
-            body[1] = f"{INDENT}{INDENT}for (i = ib; i < ie; ++i) {{"
-            body = [f"{INDENT}for (int ib = {r0}; ib < {r1}; ib += {_TRANSPOSE_ROWS}) {{",
-                    f"{INDENT}{INDENT}const int ie = ib + {_TRANSPOSE_ROWS} < {r1} ? ib + {_TRANSPOSE_ROWS} : {r1};",
-                    *(INDENT + line for line in body), f"{INDENT}}}"]
-        out += body
-    if c4 < c1:
-        out.append(f"{INDENT}for (j = {c4}; j < {c1}; ++j) for (i = {r0}; i < {r1}; ++i) FXT[i][j] = FX[j][i];")
+def _runs_of(items, key):
+    """Maximal runs of consecutive ``items`` whose ``key(item)`` = (i, k) both step by one:
+    ``[(first item, count), ...]`` in order."""
+    out = []
+    for it in items:
+        i, k = key(it)
+        if out:
+            (i0, k0), c = key(out[-1][0]), out[-1][1]
+            if i == i0 + c and k == k0 + c:
+                out[-1] = (out[-1][0], c + 1)
+                continue
+        out.append((it, 1))
     return out
 
 
-def _lyapunov_lines(m: CodeModel, active) -> list[str]:
-    """``lyapunov(A)``: FX = F A + Q/2 (half of each Q entry at (i, j) and (j, i)) and
-    FXT = FX' on the columns of the ``active`` runs, so that f(A) = F A + A F' + Q = FX + FXT
-    for symmetric A, an exactly symmetric sum (routines.rk4_propagate)."""
-    written = {r.row for pb in m.F_product for r in pb.rows}
-    zero = [i for a, b in active for i in range(a, b) if i not in written]
+def _offset(k0: int, base: str, a: int) -> str:
+    """``k0 - a + base`` as C text (the flat index of state ``base`` in a run from ``a``)."""
+    d = k0 - a
+    return base if d == 0 else f"{base} {'+' if d > 0 else '-'} {abs(d)}"
+
+
+def _stage_lines(m: CodeModel, plan) -> list[str]:
+    """``stage_FQ(s)``: the possibly non-zero entries of F and Q into the flat stage copy s."""
+    out = ["/* the possibly non-zero entries of F and Q (upper triangle) into stage copy s of the rk4 step */",
+           "static void stage_FQ(int s)", "{", f"{INDENT}int i;",
+           f"{INDENT}double *f = FS[s], *q = QS[s];"]
+    body = []
+    for which, arr, entries in (("F", "f", plan.f_entries), ("Q", "q", plan.q_entries)):
+        for (ent, cnt) in _runs_of(list(enumerate(entries)), lambda e: (e[1][0], e[0]) if e[1][0] == e[1][1] else (-9, -9 - e[0] * 7)):
+            k, (r, c) = ent
+            if cnt >= 3:
+                body.append(f"{INDENT}for (i = {r}; i < {r + cnt}; ++i) {arr}[{_offset(k, 'i', r)}] = {which}[i][i];")
+            else:
+                for d in range(cnt):
+                    kk, (rr, cc) = k + d, entries[k + d]
+                    body.append(f"{INDENT}{arr}[{kk}] = {which}[{rr}][{cc}];")
+    code = "\n".join(body)
+    if "[i]" not in code:
+        out.append(f"{INDENT}(void)i;")
+    if not plan.f_entries:
+        out.append(f"{INDENT}(void)f;")
+    if not plan.q_entries:
+        out.append(f"{INDENT}(void)q;")
+    return out + body + ["}"]
+
+
+def _panel_lines(m: CodeModel, plan) -> list[str]:
+    """The tables and arrays of the rk4 step's row panels (routines.rk4_propagate), stage_FQ
+    and ``lyapunov(p, s)``: FXP = the rows of panel p of F X + Q/2 and FXTP = its rows of
+    X F' + Q/2, from XP = the panel's rows of X, with F and Q of stage copy s.  Row i of
+    X F' is sum_k X[i][k] F[j][k] over F's row j, the products and the order of row j of
+    F X (X is exactly symmetric): FXTP[i][j] is FX[j][i] bit for bit."""
+    first, rows, local = plan.tables()
+    segs = plan.segments
     out = [
         "/* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',",
         " * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and",
-        " * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states",
-        f" * (rows of F or Q not all zero: {', '.join(f'{a}..{b - 1}' for a, b in active) or 'none'}): FXT is",
-        " * written on their columns only (in the rows the step reads), zero elsewhere */",
-        "static double FX[N][N], FXT[N][N];" if active else "static double FX[N][N];",
+        " * FXT = FX'.  By row panels of the components of F's coupling graph (a component's rows of F X",
+        " * read only its rows of X; a row of X F' is a row of X times F'), so the four stages of a panel",
+        " * stay in its rows.  Panels: " + "; ".join(
+            (f"{c_comment(m.state_names[sg.rows[0]])}..{c_comment(m.state_names[sg.rows[-1]])}"
+             + (" (one component)" if sg.kind == "block" else f" (single states, {sg.panels[1] - sg.panels[0]} panels)"))
+            for sg in segs) + ".",
+        f" * Active states (rows of F or Q not all zero): {', '.join(f'{a}..{b - 1}' for a, b in plan.runs)} */",
+        f"#define NPANEL {len(plan.panels)}",
+        f"#define PANEL_ROWS {plan.max_rows}",
+        f"static const int pan_first[{len(first)}] = {{" + ", ".join(map(str, first)) + "};",
+        f"static const int pan_row[{len(rows)}] = {{" + ", ".join(map(str, rows)) + "};",
+        f"static const int pan_local[{len(local)}] = {{" + ", ".join(map(str, local)) + "};",
     ]
-    out += ["static void lyapunov(double (*A)[N])", "{"]
-    body = []
-    for i in zero:  # a row of Q but not of F: mul_F leaves it alone
-        body.append(f"{INDENT}for (j = 0; j < N; ++j) FX[{i}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
-    for blk in m.Q_blocks:
-        body.append(f"{INDENT}/* {_range_label(blk, 'Q')} */")
-        for en in q_steps(blk.entries):
-            if isinstance(en, DiagonalRun):
-                body.append(f"{INDENT}for (i = {en.first}; i < {en.stop}; ++i) FX[i][i] += 0.5 * Q[i][i];")
-            elif en.row == en.col:
-                body.append(f"{INDENT}FX[{en.row}][{en.row}] += 0.5 * Q[{en.row}][{en.row}];")
+    if plan.inactive_read:
+        act = plan.active()
+        out.append("static const int row_on[N] = {" + ", ".join("1" if i in act else "0" for i in range(m.n)) + "};")
+    out += [
+        f"static double FS[3][{max(1, len(plan.f_entries))}], QS[3][{max(1, len(plan.q_entries))}]; /* F, Q at t0, tm, t1 */",
+        "static double XP[PANEL_ROWS][N], KP[PANEL_ROWS][N], FXP[PANEL_ROWS][N], FXTP[PANEL_ROWS][N];",
+    ]
+    out += _stage_lines(m, plan)
+    I2, I3 = INDENT * 2, INDENT * 3
+
+    def prods(group, xrow, col) -> str:
+        return " + ".join(f"f[{k}] * XP[{xrow(c)}][{col(c)}]" for c, k in group)
+
+    fx: list[list[str]] = []  # per segment
+    qx: list[list[str]] = []
+    for sg in segs:
+        lines, qlines = [], []
+        if sg.kind == "block":
+            loc = {i: l for l, i in enumerate(sg.rows)}
+            for l, i in enumerate(sg.rows):
+                rec = plan.recipe.get(i)
+                if not rec:
+                    lines.append(f"{I2}for (j = 0; j < N; ++j) FXP[{l}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+                    continue
+                for g, group in enumerate(rec):
+                    lines.append(f"{I2}for (j = 0; j < N; ++j) FXP[{l}][j] {'+=' if g else '='} "
+                                 f"{prods(group, lambda c: loc[c], lambda c: 'j')};")
+                for c, k in plan.q_terms.get(i, ()):
+                    qlines.append(f"{I2}FXP[{l}][{c}] += 0.5 * q[{k}]; FXTP[{l}][{c}] += 0.5 * q[{k}];")
+        else:
+            a = sg.rows[0]
+            lines.append(f"{I2}const int r0 = pan_row[q0];")
+            if sg.f0 is None:
+                lines.append(f"{I2}for (l = 0; l < np; ++l) for (j = 0; j < N; ++j) FXP[l][j] = 0.0; /* no row in F */")
             else:
-                body.append(f"{INDENT}FX[{en.row}][{en.col}] += 0.5 * Q[{en.row}][{en.col}]; "
-                            f"FX[{en.col}][{en.row}] += 0.5 * Q[{en.row}][{en.col}];")
-    # FXT is read in the rows the step visits (routines.rk4_propagate): the active ones, or
-    # every row when F reads an inactive state's column
-    rows = ((0, m.n),) if inactive_read(m, active) else active
-    for r in rows:
-        for c in active:
-            body.extend(_transpose_lines(r, c))
-    text = "\n".join(body)
-    code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)  # without the comments: which loop variables are used
-    ints = [v for v in ("i", "j", "jb") if re.search(rf"\b{v}\b", code)]
+                lines += [f"{I2}for (l = 0; l < np; ++l) {{",
+                          f"{I3}const double d = f[{_offset(sg.f0, 'r0', a)} + l];",
+                          f"{I3}for (j = 0; j < N; ++j) FXP[l][j] = d * XP[l][j];",
+                          f"{I2}}}"]
+            if sg.q0 is not None:
+                qlines += [f"{I2}const int r0 = pan_row[q0];",
+                           f"{I2}for (l = 0; l < np; ++l) {{",
+                           f"{I3}const double d = 0.5 * q[{_offset(sg.q0, 'r0', a)} + l];",
+                           f"{I3}FXP[l][r0 + l] += d;",
+                           f"{I3}FXTP[l][r0 + l] += d;",
+                           f"{I2}}}"]
+        fx.append(lines)
+        qx.append(qlines)
+
+    def chain(parts: list[list[str]]) -> list[str]:
+        """``if (p < stop) { ... } else if ...`` over the segments with lines."""
+        res, covered = [], 0  # the panels below ``covered`` are ruled out by the conditions before
+        for sg, lines in zip(segs, parts):
+            if not lines:
+                continue
+            name = (f"{c_comment(m.state_names[sg.rows[0]])}..{c_comment(m.state_names[sg.rows[-1]])}")
+            lo, hi = sg.panels
+            cond = f"p < {hi}" if lo == covered else f"p >= {lo} && p < {hi}"
+            res.append(f"{INDENT}{'} else if' if res else 'if'} ({cond}) {{ /* {name} */")
+            res += lines
+            covered = hi
+        if res:
+            res.append(f"{INDENT}}}")
+        return res
+
+    # FXT: every row j of F applied to row l of X (runs of diagonal rows as one loop)
+    act = plan.active()
+    fxt = []
+    items = sorted(act)
+    diag = [i for i in items if plan.recipe.get(i) and len(plan.recipe[i]) == 1 and len(plan.recipe[i][0]) == 1
+            and plan.recipe[i][0][0][0] == i]
+    dset = set(diag)
+    k_of = {i: plan.recipe[i][0][0][1] for i in diag}
+    zero = [i for i in items if not plan.recipe.get(i)]
+    zset = set(zero)
+    runs_d = {it: c for it, c in _runs_of(diag, lambda i: (i, k_of[i])) if c >= 3}
+    runs_z = {it: c for it, c in _runs_of(zero, lambda i: (i, i)) if c >= 3}
+    skip = set()
+    for i in items:
+        if i in skip:
+            continue
+        if i in runs_d:
+            c = runs_d[i]
+            fxt.append(f"{I2}for (r = {i}; r < {i + c}; ++r) FXTP[l][r] = f[{_offset(k_of[i], 'r', i)}] * XP[l][r];")
+            skip.update(range(i, i + c))
+        elif i in runs_z:
+            c = runs_z[i]
+            fxt.append(f"{I2}for (r = {i}; r < {i + c}; ++r) FXTP[l][r] = 0.0; /* no row in F */")
+            skip.update(range(i, i + c))
+        elif i in zset:
+            fxt.append(f"{I2}FXTP[l][{i}] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+        else:
+            for g, group in enumerate(plan.recipe[i]):
+                fxt.append(f"{I2}FXTP[l][{i}] {'+=' if g else '='} {prods(group, lambda c: 'l', lambda c: c)};")
+    del dset
+    body = ["/* FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel p, from XP = its rows of X,",
+            " * with F and Q of stage copy s (FXTP's inactive columns stay zero) */",
+            "static void lyapunov(int p, int s)", "{"]
+    inner = [f"{INDENT}/* FXP = F X: the panel's rows of F read only its rows of X */", *chain(fx),
+             f"{INDENT}/* FXTP = X F': row l of X times every row of F */",
+             f"{INDENT}for (l = 0; l < np; ++l) {{", *fxt, f"{INDENT}}}",
+             f"{INDENT}/* + Q/2 on both */", *chain(qx)]
+    text = "\n".join(inner)
+    import re as _re
+    code = _re.sub(r"/\*.*?\*/", "", text, flags=_re.S)
+    ints = [v for v in ("l", "j", "r") if _re.search(rf"\b{v}\b", code)]
+    body.append(f"{INDENT}const double *f = FS[s], *q = QS[s];")
+    body.append(f"{INDENT}const int q0 = pan_first[p], np = pan_first[p + 1] - q0;")
     if ints:
-        out.append(f"{INDENT}int {', '.join(ints)};")
-    out.append(f"{INDENT}mul_F(A, FX);")
-    out.extend(body)
-    out.append("}")
-    return out
+        body.append(f"{INDENT}int {', '.join(ints)};")
+    if not plan.f_entries:
+        body.append(f"{INDENT}(void)f;")
+    if not plan.q_entries:
+        body.append(f"{INDENT}(void)q;")
+    if not _re.search(r"\bq0\b", code):
+        body.append(f"{INDENT}(void)q0;")
+    return out + body + inner + ["}"]
 
 
 def _int_table(name: str, rows: list[list[int]]) -> str:

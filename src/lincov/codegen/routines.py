@@ -100,78 +100,87 @@ def block_diagonal() -> tuple[Function, ...]:
     return bd_mul, bd_mul_bd, bd_norm
 
 
-def rk4_propagate(active=None, n: int | None = None, inactive_read: bool = False) -> Function:
+def rk4_propagate(plan) -> Function:
     """``propagate(t0, t1)`` for ``rk4``: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1),
     k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3), E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4)
-    (thesis figure 4-23), f(X) = F X + X F' + Q = FX + FXT, where ``lyapunov(X)`` leaves
-    FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and FXT = FX'; F and Q at
-    t0 are current on entry, the nominal states, F and Q at t1 on exit.  Each derivative entry
-    is one sum FX[i][j] + FX[j][i], the same for (i, j) and (j, i): E stays exactly symmetric.
+    (thesis figure 4-23), f(X) = F X + X F' + Q = FX + FXT with FX = F X + Q/2 and FXT = FX';
+    F and Q at t0 are current on entry, the nominal states, F and Q at t1 on exit.
 
-    ``active``: the runs ``(first, stop)`` of the states whose rows of F or Q are not all zero
-    (:func:`lincov.codegen.sparsity.active_runs`; ``n`` the number of states).  f is zero on
-    the entries (i, j) with neither i nor j active, where X stays E and E does not change, so
-    the step visits only the rows of the active states, and E's other rows take their columns
-    from the transposed entries once, at the end (E is symmetric).  ``inactive_read``: F has a
-    non-zero column of an inactive state, so F X reads those rows of X: then the stages also
-    visit the inactive rows (at the active columns), and X = E is first copied where neither
-    state is active.  None: every state (the whole matrix)."""
+    By row panels (``plan``, :func:`lincov.codegen.sparsity.panel_plan`): F and Q at t0, tm
+    and t1 are first copied (``stage_FQ``: their possibly non-zero entries), then each panel
+    of rows (whole components of F's coupling graph, or runs of single states) goes through
+    all four stages at once, E's rows read once and written once: ``lyapunov(p, s)`` leaves
+    FXP = the panel's rows of F X + Q/2 (rows of X in the panel) and FXTP = its rows of
+    (F X + Q/2)' = X F' + Q/2 (X is exactly symmetric, so row i of X F' is row i of X times
+    F'), with F and Q of stage copy s, from XP = the panel's rows of X; KP accumulates the
+    k's.  Each derivative entry is one sum FXP + FXTP, the same two numbers for (i, j) and
+    (j, i): E stays exactly symmetric, and every number is the one of a whole-matrix step
+    with the same products in the same order.
+
+    The stages visit the active states' rows (``plan.runs``: rows of F or Q not all zero)
+    at every column; f is zero where neither state is active, where X stays E.  When F reads
+    an inactive state (``plan.inactive_read``) the panels hold every row, the inactive ones
+    visited at the active columns only (``row_on``); else E's inactive rows take their
+    columns from the transposed entries once, at the end (E is symmetric)."""
     t0, t1, dt, h, tm, k = Var("t0"), Var("t1"), Var("dt"), Var("h"), Var("tm"), Var("k")
+    p, q, l, r = IxVar("p"), IxVar("q"), IxVar("l"), IxVar("r")
+    runs, n = plan.runs, plan.n
+    rest = inactive_runs(n, runs)
 
-    def m(a):
-        return Ref(a, (ix(I), ix(J)))
+    def pm(a):  # an entry of a panel array: local row l
+        return Ref(a, (ix(l), ix(J)))
 
-    if active is None:
-        loops = [((ix(0), N), ((ix(0), N),))]
-    else:
-        runs = tuple(active)
-        rest = inactive_runs(n, runs)
-        if inactive_read:  # the inactive rows of X are read: every row where f may be non-zero
-            rows = sorted([(r, True) for r in runs] + [(r, False) for r in rest])
-        else:  # the rows of the active states only; E's inactive rows mirror them once, after the step
-            rows = [(r, True) for r in runs]
-        loops = [((ix(a), ix(b)), ((ix(0), N),) if on else tuple((ix(c), ix(d)) for c, d in runs))
-                 for (a, b), on in rows if on or runs]
+    def em():  # the entry of E: state row r
+        return Ref("E", (ix(r), ix(J)))
 
-    copy, mirror = (), ()
-    if active is not None and inactive_read:
-        copy = tuple(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(m("X"), m("E")),)) for c, d in rest))
-                     for a, b in rest)
-    elif active is not None and runs:
-        mirror = tuple(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(m("E"), Ref("E", (ix(J), ix(I)))),))
-                                                  for c, d in runs)) for a, b in rest)
+    def rows(*body, every: bool = False) -> For:
+        """``body`` at the panel's rows (l local, r the state) and at their columns: every
+        column for an active row (or with ``every``), the active ones for an inactive row."""
+        cols = For(J, ix(0), N, body)
+        if plan.inactive_read and not every:
+            cols = If(IxEq(ix(Lookup("row_on", ix(r))), ix(1)), (cols,),
+                      tuple(For(J, ix(a), ix(b), body) for a, b in runs))
+        return For(q, ix(Lookup("pan_first", ix(p))), ix(Lookup("pan_first", ix(p) + 1)), (
+            SetIndex(l, ix(Lookup("pan_local", ix(q)))), SetIndex(r, ix(Lookup("pan_row", ix(q)))), cols))
 
-    def each(*stmts) -> tuple:
-        """``k = FX + FXT`` then ``stmts`` at every entry where f may be non-zero."""
-        body = (Assign(k, Bin("+", m("FX"), m("FXT"))), *stmts)
-        return tuple(For(I, lo, hi, tuple(For(J, c, d, body) for c, d in cols)) for (lo, hi), cols in loops)
+    def stage(s: int, note: str, *stmts) -> tuple:
+        return (Call("lyapunov", (ix(p), Int(s)), note),
+                rows(Assign(k, Bin("+", pm("FXP"), pm("FXTP"))), *stmts))
 
+    nominal = (Call("nominal_at", (tm, Int(1), t0, t1)), Call("dynamics_at", (tm,)))
+    final = (Call("nominal_at", (t1, Int(2), t0, t1)), Call("dynamics_at", (t1,)))
+    comment = ("rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),",
+               "E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;",
+               "f = FX + FXT (lyapunov), by row panels that carry all four stages (E read and written once)")
+    if not plan.panels:  # F = 0 and Q = 0: E never changes (and dt, h, k would be unused)
+        return Function("propagate", (Param("t0", "real"), Param("t1", "real")), None,
+                        (Local("tm", "real", Bin("*", Lit(0.5), Bin("+", t0, t1)), constant=True),),
+                        (*nominal, *final), comment)
+    mirror = ()
+    if not plan.inactive_read and rest:
+        mirror = (Comment("E[i][j] = E[j][i] in the rows of the inactive states (f is symmetric: the same numbers)"),
+                  *(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(Ref("E", (ix(I), ix(J))), Ref("E", (ix(J), ix(I)))),))
+                                               for c, d in runs)) for a, b in rest))
+    panel = (
+        Comment("XP = the panel's rows of E (at every column: where f = 0, X stays E)"),
+        rows(Assign(pm("XP"), em()), every=True),
+        *stage(0, "k1", Assign(pm("KP"), k), Assign(pm("XP"), Bin("+", em(), Bin("*", h, k)))),
+        *stage(1, "k2", Assign(pm("KP"), Bin("+", pm("KP"), Bin("*", Lit(2.0), k))),
+               Assign(pm("XP"), Bin("+", em(), Bin("*", h, k)))),
+        *stage(1, "k3", Assign(pm("KP"), Bin("+", pm("KP"), Bin("*", Lit(2.0), k))),
+               Assign(pm("XP"), Bin("+", em(), Bin("*", dt, k)))),
+        *stage(2, "k4", Assign(em(), Bin("+", em(), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", pm("KP"), k))))),
+    )
     locals_ = (Local("dt", "real", Bin("-", t1, t0), constant=True), Local("h", "real", Bin("/", dt, Lit(2.0)), constant=True),
-               Local("tm", "real", Bin("*", Lit(0.5), Bin("+", t0, t1)), constant=True), Local("k", "real"))
-    if not loops:  # F = 0 and Q = 0: E never changes (and dt, h, k would be unused; F = 0 reads no X)
-        locals_ = (locals_[2],)
+               Local("tm", "real", Bin("*", Lit(0.5), Bin("+", t0, t1)), constant=True), Local("k", "real"),
+               Local("l", "index"), Local("r", "index"))
     return Function(
         "propagate", (Param("t0", "real"), Param("t1", "real")), None, locals_,
-        (*copy,
-         Call("lyapunov", (Name("E"),), "k1"),
-         *each(Assign(m("Kacc"), k), Assign(m("X"), Bin("+", m("E"), Bin("*", h, k)))),
-         Call("nominal_at", (tm, Int(1), t0, t1)),
-         Call("dynamics_at", (tm,)),
-         Call("lyapunov", (Name("X"),), "k2"),
-         *each(Assign(m("Kacc"), Bin("+", m("Kacc"), Bin("*", Lit(2.0), k))),
-               Assign(m("X"), Bin("+", m("E"), Bin("*", h, k)))),
-         Call("lyapunov", (Name("X"),), "k3"),
-         *each(Assign(m("Kacc"), Bin("+", m("Kacc"), Bin("*", Lit(2.0), k))),
-               Assign(m("X"), Bin("+", m("E"), Bin("*", dt, k)))),
-         Call("nominal_at", (t1, Int(2), t0, t1)),
-         Call("dynamics_at", (t1,)),
-         Call("lyapunov", (Name("X"),), "k4"),
-         *each(Assign(m("E"), Bin("+", m("E"), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", m("Kacc"), k))))),
-         *((Comment("E[i][j] = E[j][i] in the rows of the inactive states (f is symmetric: the same numbers)"),
-            *mirror) if mirror else ())),
-        ("rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),",
-         "E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;",
-         "f = FX + FXT (lyapunov), visited only where it may be non-zero"))
+        (Comment("the possibly non-zero entries of F and Q at t0, tm and t1 (stage copies 0, 1, 2)"),
+         Call("stage_FQ", (Int(0),)), *nominal, Call("stage_FQ", (Int(1),)), *final, Call("stage_FQ", (Int(2),)),
+         For(p, ix(0), ix(Count("NPANEL")), panel),
+         *mirror),
+        comment)
 
 
 def stm_propagate() -> Function:

@@ -140,3 +140,161 @@ def component_tables(n: int, comps, base: int = 0) -> tuple[list[int], list[int]
         members.extend(i + base for i in comp)
         first.append(len(members) + base)
     return comp_of, first, members
+
+
+# --------------------------------------------------------------------------
+# Row panels of the rk4 step (routines.rk4_propagate)
+# --------------------------------------------------------------------------
+#: bytes of the panel arrays a panel of single states may fill (E's rows, X, Kacc, FX, FXT):
+#: about a quarter of this machine class's 2 MB L2, so the four stages stay in cache
+PANEL_BYTES = 512 * 1024
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Rows the rk4 step processes alike.  ``kind`` ``"block"``: one panel, a component of
+    F's coupling graph (``rows`` its members in order; the printers unroll its rows of F X).
+    ``kind`` ``"run"``: the consecutive single states ``rows`` (first .. stop - 1), each
+    with F = its diagonal entry alone (``f0`` the flat index of the first one's, the others
+    following) or no row of F (``f0`` None), Q = its diagonal entry alone (``q0`` likewise) or
+    none; cut into panels of at most ``PlanPanels.height`` rows.  ``panels``: (first, stop)."""
+
+    kind: str
+    rows: tuple[int, ...]
+    panels: tuple[int, int]
+    f0: int | None = None
+    q0: int | None = None
+
+
+@dataclass(frozen=True)
+class PanelPlan:
+    """The row panels of one rk4 step (docs/CODEGEN.md "The rk4 step").
+
+    ``f_entries`` / ``q_entries``: the possibly non-zero entries (row, col) of F and of Q's
+    upper triangle, in the order of the flat stage copies (``f[k]`` = F[row][col]).
+    ``recipe[i]``: row i of F X as groups of (col, k): the first group assigned, each other
+    added (``+=``) as one sum, every group summed left to right (the products and the
+    order of :func:`product_steps`).  ``q_terms[i]``: (j, k) for each Q entry at (i, j)
+    or (j, i) (k its flat index), in the order the entries are added.  ``panels``: the
+    global rows of each panel in order; ``segments`` the panels' segments."""
+
+    n: int
+    runs: tuple[tuple[int, int], ...]
+    inactive_read: bool
+    height: int
+    f_entries: tuple[tuple[int, int], ...]
+    q_entries: tuple[tuple[int, int], ...]
+    recipe: dict
+    q_terms: dict
+    panels: tuple[tuple[int, ...], ...]
+    segments: tuple[Segment, ...]
+
+    def tables(self, base: int = 0) -> tuple[list[int], list[int], list[int]]:
+        """``(pan_first, pan_row, pan_local)``: the positions of panel p's rows are
+        ``pan_first[p] .. pan_first[p + 1] - 1``; at position q, ``pan_row[q]`` is the
+        state and ``pan_local[q]`` its row in the panel arrays (indices from ``base``)."""
+        first, rows, local = [base], [], []
+        for pan in self.panels:
+            rows.extend(r + base for r in pan)
+            local.extend(range(base, len(pan) + base))
+            first.append(len(rows) + base)
+        return first, rows, local
+
+    @property
+    def max_rows(self) -> int:
+        return max((len(p) for p in self.panels), default=0)
+
+    def active(self) -> set[int]:
+        return {i for a, b in self.runs for i in range(a, b)}
+
+
+def panel_height(n: int) -> int:
+    """Rows of a panel of single states: five panel arrays of n doubles a row within
+    :data:`PANEL_BYTES`, between 4 and 64 rows."""
+    return max(4, min(64, PANEL_BYTES // (5 * 8 * max(n, 1))))
+
+
+def panel_plan(n: int, product, q_blocks, components, height: int | None = None) -> PanelPlan:
+    """The row panels of the rk4 step for F's ProductBlocks ``product``, Q's MatrixBlocks
+    ``q_blocks`` (upper entries) and F's coupling components ``components``.
+
+    The stages visit the active rows (:func:`active_runs`), or every row when F reads an
+    inactive state (:func:`inactive_read`; its rows then at the active columns only).
+    Every row of F X lies in its component's rows, every row of X F' = (F X)' is a row of
+    X times F' (X is exactly symmetric): a panel of whole components carries all four
+    stages."""
+    runs = active_runs(n, product, q_blocks)
+    active = {i for a, b in runs for i in range(a, b)}
+    read = any(c not in active for pb in product for r in pb.rows for c in r.cols)
+    height = height or panel_height(n)
+    f_entries: list[tuple[int, int]] = []
+    recipe: dict[int, list] = {}
+    assigned: set[int] = set()
+    for pb in product:
+        for step in product_steps(pb.rows, assigned):
+            rows = ([ProductRow(i, (i,)) for i in range(step.first, step.stop)] if isinstance(step, DiagonalRun)
+                    else [step.row])
+            for r in rows:
+                group = []
+                for c in r.cols:
+                    group.append((c, len(f_entries)))
+                    f_entries.append((r.row, c))
+                recipe.setdefault(r.row, []).append(tuple(group))
+    q_entries: list[tuple[int, int]] = []
+    q_terms: dict[int, list] = {}
+    for blk in q_blocks:
+        for en in blk.entries:
+            k = len(q_entries)
+            q_entries.append((en.row, en.col))
+            q_terms.setdefault(en.row, []).append((en.col, k))
+            if en.col != en.row:
+                q_terms.setdefault(en.col, []).append((en.row, k))
+    visited = set(range(n)) if read else active
+
+    def single(i):
+        """(f index or None, q index or None) of a state that a run may hold, else None."""
+        rec, qt = recipe.get(i, []), q_terms.get(i, [])
+        if i not in active or len(rec) > 1 or len(qt) > 1:
+            return None
+        if rec and rec[0] != ((i, rec[0][0][1]),):
+            return None
+        if qt and qt[0][0] != i:
+            return None
+        return (rec[0][0][1] if rec else None, qt[0][1] if qt else None)
+
+    segments: list[Segment] = []
+    panels: list[tuple[int, ...]] = []
+    comps = sorted((tuple(i for i in c if i in visited) for c in components), key=lambda c: c[0] if c else n)
+    pending: list[int] = []  # a run being gathered
+
+    def close_run():
+        if not pending:
+            return
+        f0, q0 = single(pending[0])
+        p0 = len(panels)
+        for a in range(0, len(pending), height):
+            panels.append(tuple(pending[a:a + height]))
+        segments.append(Segment("run", tuple(pending), (p0, len(panels)), f0, q0))
+        pending.clear()
+
+    for comp in comps:
+        if not comp:
+            continue
+        s = single(comp[0]) if len(comp) == 1 else None
+        if s is not None:
+            if pending:
+                prev, ps = pending[-1], single(pending[-1])
+                step = len(pending)
+                f0, q0 = single(pending[0])
+                if not (comp[0] == prev + 1 and (s[0] is None) == (f0 is None) and (s[1] is None) == (q0 is None)
+                        and (f0 is None or s[0] == f0 + step) and (q0 is None or s[1] == q0 + step)):
+                    close_run()
+            pending.append(comp[0])
+            continue
+        close_run()
+        panels.append(comp)
+        segments.append(Segment("block", comp, (len(panels) - 1, len(panels))))
+    close_run()
+    return PanelPlan(n, runs, read, height, tuple(f_entries), tuple(q_entries),
+                     {i: tuple(g) for i, g in recipe.items()}, {i: tuple(t) for i, t in q_terms.items()},
+                     tuple(panels), tuple(segments))
