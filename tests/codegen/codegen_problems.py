@@ -263,6 +263,68 @@ def tabulated(update="joseph", integrator="rk4") -> Problem:
     )
 
 
+def _diag(values) -> sp.ImmutableMatrix:
+    """A diagonal block whose off-diagonal entries are exact zeros (structurally absent)."""
+    return M([[v if i == j else 0 for j in range(len(values))] for i, v in enumerate(values)])
+
+
+def panels(read: bool = True, update="joseph", integrator="rk4", measured: bool = True, varying: bool = True) -> Problem:
+    """16 states whose F coupling graph has every shape the rk4 row panels handle
+    (codegen/sparsity.panel_plan): a non-contiguous component {0, 3, 5} whose rows 3 and 5
+    are written by two F blocks each (a sum added to a sum), Markov states alone (1, 2 and
+    the run 9..14, longer than a panel of 4 rows), a random walk with a row of Q but none of
+    F (4), two Markov states with correlated noise (7, 8: a Q entry between two components),
+    an inactive state (6) that F reads when ``read`` (then every row is visited, the
+    inactive ones at the active columns), and an inactive state (15) that only the update
+    touches.  ``varying``: F and Q entries that depend on t.  ``measured``: position fixes
+    and a fix of the inactive states; else no measurements (the covariance at the requested
+    times is then the propagation's alone)."""
+    names = ["a.x", "m[0]", "m[1]", "a.v", "w", "a.b", "c", "p[0]", "p[1]"] + [f"s[{k}]" for k in range(6)] + ["z"]
+    states = tuple(State(nm, "m") for nm in names)
+    groups = tuple(StateGroup(nm, k, k + 1, "probe", nm) for k, nm in enumerate(names))
+    spring = -0.01 * (1 + sp.sin(T / 40) / 5) if varying else sp.Float(-0.01)
+    F = [
+        Block(0, 3, M([[1]]), True, "a.x kinematics"),
+        Block(3, 0, M([[spring]]), not varying, "a.v spring"),
+        Block(3, 5, M([[1]]), True, "a.v driven by the bias a.b"),
+        Block(5, 5, M([[-1 / 300]]), True, "a.b markov"),
+        Block(5, 0, M([[1e-4]]), True, "a.b leaks from a.x"),
+        Block(1, 1, M([[-1 / 50, 0], [0, -1 / 80]]), True, "m markov"),
+        Block(7, 7, M([[-1 / 30, 0], [0, -1 / 40]]), True, "p markov"),
+        Block(9, 9, _diag([-1.0 / (20 + 7 * k) for k in range(6)]), True, "s markov"),
+    ]
+    if read:
+        F.append(Block(3, 6, M([[0.5]]), True, "a.v driven by the constant c"))
+    qv = sp.Float(1e-4) * (1 + sp.cos(T / 25) ** 2) if varying else sp.Float(2e-4)
+    Q = (
+        Block(3, 3, M([[qv]]), not varying, "a.v noise"),
+        Block(5, 5, M([[2e-6]]), True, "a.b markov noise"),
+        Block(1, 1, M([[0.08, 0], [0, 0.05]]), True, "m markov noise"),
+        Block(4, 4, M([[0.01]]), True, "w random walk"),
+        Block(7, 7, M([[0.3, 0.1], [0.1, 0.2]]), True, "p correlated markov noise"),
+        Block(9, 9, _diag([0.02 * (k + 1) for k in range(6)]), True, "s markov noise"),
+    )
+    meas = ()
+    schedules = ()
+    if measured:
+        meas = (Measurement("probe.fix", "probe.fix", "", 0, ((0, sp.Integer(1)), (4, sp.Integer(1)), (15, sp.Integer(1))),
+                            sp.Float(0.5)),
+                Measurement("probe.sum", "probe.sum", "", 1, tuple((k, sp.Integer(1)) for k in (1, 2, 6, 7, 9, 12, 14)),
+                            sp.Float(0.3)))
+        schedules = (Schedule("probe.fix", 0.5), Schedule("probe.sum", 0.25, off=((20.0, 30.0),)))
+    rng = np.random.default_rng(16)
+    G = rng.normal(size=(16, 16))
+    P0 = G @ G.T / 16 + np.diag(np.linspace(1.0, 4.0, 16))
+    return Problem(
+        name="panels", states=states, groups=groups, bodies=(), trajectories=(), signals=(),
+        F=tuple(F), Q=Q, schedules=schedules, measurements=meas,
+        simulation=(sim(60.0, 1.5, update=update, integrator=integrator, covariance_times=(30.0, 60.0)) if measured
+                    # unmeasured, a.x and a.v grow correlated until rk4's truncation error breaks PSD (t = 48 s)
+                    else sim(24.0, 1.5, update=update, integrator=integrator, covariance_times=(12.0, 24.0))),
+        P0=P0,
+    )
+
+
 #: name -> builder, every builder called with its defaults
 ALL = {
     "gauss_markov": gauss_markov,

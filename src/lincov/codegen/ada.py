@@ -33,7 +33,7 @@ from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock,
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
-from lincov.codegen.sparsity import DiagonalRun, active_runs, component_tables, inactive_read, product_steps, q_steps
+from lincov.codegen.sparsity import DiagonalRun, component_tables, panel_plan, q_steps
 from lincov.codegen.statements import AdaPrinter
 
 INDENT = "   "  # GNAT style: three spaces
@@ -290,7 +290,7 @@ def ada_comment(s: str) -> str:
 _num = ada_float
 
 #: the printer of the statement trees the C and Ada printers share (lincov/codegen/routines.py)
-_STATEMENTS = AdaPrinter(indent=INDENT, literal=ada_float, names={"nb": "Idx'Length", "NBLOCK": "N_Block"})
+_STATEMENTS = AdaPrinter(indent=INDENT, literal=ada_float, names={"nb": "Idx'Length", "NBLOCK": "N_Block", "NPANEL": "N_Panel", "stage_FQ": "Stage_FQ"})
 
 
 def _agg(values: list[str], first: int = 1) -> str:
@@ -353,48 +353,180 @@ class _Emitter(CseBlocks):
         return _declare_block(decls, body, indent)
 
 
-def _lyapunov_lines(m, active) -> list[str]:
-    """``Lyapunov (Xm)``: FX = F Xm + Q/2 (half of each Q entry at (i, j) and (j, i)) and
-    FXT = FX' on the columns of the ``active`` runs, so that f(Xm) = F Xm + Xm F' + Q = FX + FXT
-    for symmetric Xm, an exactly symmetric sum (routines.rk4_propagate; the C printer's
-    lyapunov, the same arithmetic)."""
+def _runs_of(items, key):
+    """Maximal runs of consecutive ``items`` whose ``key(item)`` = (i, k) both step by one:
+    ``[(first item, count), ...]`` in order (as the C printer's)."""
+    out = []
+    for it in items:
+        i, k = key(it)
+        if out:
+            (i0, k0), c = key(out[-1][0]), out[-1][1]
+            if i == i0 + c and k == k0 + c:
+                out[-1] = (out[-1][0], c + 1)
+                continue
+        out.append((it, 1))
+    return out
+
+
+def _plus(base: str, d: int) -> str:
+    return base if d == 0 else f"{base} {'+' if d > 0 else '-'} {abs(d)}"
+
+
+def _panel_lines(m, plan) -> list[str]:
+    """The row panels of the rk4 step (routines.rk4_propagate): tables, the flat stage copies
+    FS, QS of F's and Q's possibly non-zero entries, ``Stage_FQ (S)`` and ``Lyapunov (P, S)``:
+    FXP = the rows of panel P of F X + Q/2 and FXTP = its rows of X F' + Q/2 from XP = its
+    rows of X, with stage copy S (the C printer's lyapunov, the same arithmetic: row i of
+    X F' is sum_k X(i, k) F(j, k) over F's row j, X exactly symmetric)."""
     I1, I2, I3, I4 = (INDENT * k for k in range(1, 5))
-    written = {r.row for pb in m.F_product for r in pb.rows}
-    zero = [i for a, b in active for i in range(a, b) if i not in written]
-    spans = ", ".join(f"{a + 1}..{b}" for a, b in active) or "none"
+    first, rows, local = plan.tables(base=1)
+    segs = plan.segments
+    nf, nq = len(plan.f_entries), len(plan.q_entries)
     out = [
         f"{I1}--  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',",
         f"{I1}--  so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and",
-        f"{I1}--  FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states",
-        f"{I1}--  (rows of F or Q not all zero: {spans}): FXT is written on their columns only, zero elsewhere",
-        f"{I1}FX{', FXT' if active else ''} : Matrix_N := Zero_N;",
-        f"{I1}procedure Lyapunov (Xm : Matrix_N) is",
-        f"{I1}begin",
-        f"{I2}Mul_F (Xm, FX);",
+        f"{I1}--  FXT = FX'.  By row panels of the components of F's coupling graph (a component's rows of F X",
+        f"{I1}--  read only its rows of X; a row of X F' is a row of X times F'), so the four stages of a panel",
+        f"{I1}--  stay in its rows.  Active states (rows of F or Q not all zero): "
+        + (", ".join(f"{a + 1}..{b}" for a, b in plan.runs)),
+        f"{I1}N_Panel : constant := {len(plan.panels)};",
+        f"{I1}Panel_Rows : constant := {plan.max_rows};",
+        f"{I1}Pan_First : constant Index_Array (1 .. {len(first)}) := {_agg([str(v) for v in first])};",
+        f"{I1}Pan_Row : constant Index_Array (1 .. {len(rows)}) := {_agg([str(v) for v in rows])};",
+        f"{I1}Pan_Local : constant Index_Array (1 .. {len(local)}) := {_agg([str(v) for v in local])};",
     ]
-    for i in zero:  # a row of Q but not of F: Mul_F leaves it alone
-        out += [f"{I2}for J in 1 .. N loop  --  {ada_comment(m.state_names[i])}: no row in F",
-                f"{I3}FX ({i + 1}, J) := 0.0;", f"{I2}end loop;"]
-    for blk in m.Q_blocks:
-        out.append(f"{I2}--  {_range_label(blk, 'Q')}")
-        for en in q_steps(blk.entries):
-            if isinstance(en, DiagonalRun):
-                out += [f"{I2}for I in {en.first + 1} .. {en.stop} loop",
-                        f"{I3}FX (I, I) := FX (I, I) + 0.5 * Q (I, I);", f"{I2}end loop;"]
+    if plan.inactive_read:
+        act = plan.active()
+        out.append(f"{I1}Row_On : constant Index_Array (1 .. N) := {_agg(['2' if i in act else '1' for i in range(m.n)])};")
+    if nf:
+        out.append(f"{I1}FS : Matrix (1 .. 3, 1 .. {nf}) := (others => (others => 0.0));  --  F at t0, tm, t1")
+    if nq:
+        out.append(f"{I1}QS : Matrix (1 .. 3, 1 .. {nq}) := (others => (others => 0.0));  --  Q at t0, tm, t1")
+    out += [f"{I1}subtype Matrix_P is Matrix (1 .. Panel_Rows, 1 .. N);",
+            f"{I1}XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));", ""]
+    # ---- Stage_FQ
+    body = []
+    loop = False
+    for which, arr, entries in (("F", "FS", plan.f_entries), ("Q", "QS", plan.q_entries)):
+        for ent, cnt in _runs_of(list(enumerate(entries)), lambda e: (e[1][0], e[0]) if e[1][0] == e[1][1] else (-9, -9 - e[0] * 7)):
+            k, (r, c) = ent
+            if cnt >= 3:
+                loop = True
+                body += [f"{I2}for I in {r + 1} .. {r + cnt} loop",
+                         f"{I3}{arr} (S + 1, {_plus('I', k - r)}) := {which} (I, I);", f"{I2}end loop;"]
+            else:
+                for d in range(cnt):
+                    kk, (rr, cc) = k + d, entries[k + d]
+                    body.append(f"{I2}{arr} (S + 1, {kk + 1}) := {which} ({rr + 1}, {cc + 1});")
+    del loop
+    out += [f"{I1}--  the possibly non-zero entries of F and Q (upper triangle) into stage copy S of the rk4 step",
+            f"{I1}procedure Stage_FQ (S : Natural) is", f"{I1}begin", *body, f"{I1}end Stage_FQ;", ""]
+
+    def f_(k):
+        return f"FS (S + 1, {k + 1})"
+
+    def prods(group, xrow, col) -> str:
+        return " + ".join(f"{f_(k)} * XP ({xrow(c)}, {col(c)})" for c, k in group)
+
+    fx, qx = [], []
+    uses_r0 = uses_d = False
+    for sg in segs:
+        lines, qlines = [], []
+        if sg.kind == "block":
+            loc = {i: l for l, i in enumerate(sg.rows)}
+            for l, i in enumerate(sg.rows):
+                rec = plan.recipe.get(i)
+                if not rec:
+                    lines += [f"{I3}for J in 1 .. N loop  --  {ada_comment(m.state_names[i])}: no row in F",
+                              f"{I4}FXP ({l + 1}, J) := 0.0;", f"{I3}end loop;"]
+                for g, group in enumerate(rec or ()):
+                    terms = prods(group, lambda c: loc[c] + 1, lambda c: "J")
+                    rhs = (f"FXP ({l + 1}, J) + " + (f"({terms})" if len(group) > 1 else terms)) if g else terms
+                    lines += [f"{I3}for J in 1 .. N loop", f"{I4}FXP ({l + 1}, J) := {rhs};", f"{I3}end loop;"]
+                for c, k in plan.q_terms.get(i, ()):
+                    for arr in ("FXP", "FXTP"):
+                        qlines.append(f"{I3}{arr} ({l + 1}, {c + 1}) := {arr} ({l + 1}, {c + 1}) + 0.5 * QS (S + 1, {k + 1});")
+        else:
+            a = sg.rows[0]
+            if sg.f0 is None:
+                lines += [f"{I3}for L in 1 .. Np loop  --  no row in F", f"{I4}for J in 1 .. N loop",
+                          f"{I4}{INDENT}FXP (L, J) := 0.0;", f"{I4}end loop;", f"{I3}end loop;"]
+            else:
+                uses_d = uses_r0 = True
+                lines.append(f"{I3}R0 := Pan_Row (Q0);")
+                # logical f index f0 - a + r0 + l; Ada R0 = r0 + 1, L = l + 1, column + 1
+                lines += [f"{I3}for L in 1 .. Np loop",
+                          f"{I4}D := FS (S + 1, {_plus('R0 + L', sg.f0 - a - 1)});",
+                          f"{I4}for J in 1 .. N loop", f"{I4}{INDENT}FXP (L, J) := D * XP (L, J);", f"{I4}end loop;",
+                          f"{I3}end loop;"]
+            if sg.q0 is not None:
+                uses_d = uses_r0 = True
+                qlines += [f"{I3}R0 := Pan_Row (Q0);",
+                           f"{I3}for L in 1 .. Np loop",
+                           f"{I4}D := 0.5 * QS (S + 1, {_plus('R0 + L', sg.q0 - a - 1)});",
+                           f"{I4}FXP (L, R0 + L - 1) := FXP (L, R0 + L - 1) + D;",
+                           f"{I4}FXTP (L, R0 + L - 1) := FXTP (L, R0 + L - 1) + D;",
+                           f"{I3}end loop;"]
+        fx.append(lines)
+        qx.append(qlines)
+
+    def chain(parts) -> list[str]:
+        res, covered = [], 0
+        for sg, lines in zip(segs, parts):
+            if not lines:
                 continue
-            r, c = en.row + 1, en.col + 1
-            out.append(f"{I2}FX ({r}, {c}) := FX ({r}, {c}) + 0.5 * Q ({r}, {c});")
-            if r != c:
-                out.append(f"{I2}FX ({c}, {r}) := FX ({c}, {r}) + 0.5 * Q ({r}, {c});")
-    # FXT is read in the rows the step visits (routines.rk4_propagate): every row when F
-    # reads an inactive state's column, else the active rows only
-    rows = ((0, m.n),) if inactive_read(m, active) else active
-    for a, b in active:
-        for r0, r1 in rows:
-            out += [f"{I2}for J in {a + 1} .. {b} loop  --  FXT = FX' on these columns",
-                    f"{I3}for I in {r0 + 1} .. {r1} loop", f"{I4}FXT (I, J) := FX (J, I);", f"{I3}end loop;",
-                    f"{I2}end loop;"]
-    out.append(f"{I1}end Lyapunov;")
+            lo, hi = sg.panels
+            cond = f"P = {hi}" if hi - lo == 1 else f"P <= {hi}" if lo == covered else f"P in {lo + 1} .. {hi}"
+            name = f"{ada_comment(m.state_names[sg.rows[0]])}..{ada_comment(m.state_names[sg.rows[-1]])}"
+            res.append(f"{I2}{'elsif' if res else 'if'} {cond} then  --  {name}")
+            res += lines
+            covered = hi
+        if res:
+            res.append(f"{I2}end if;")
+        return res
+
+    act = plan.active()
+    items = sorted(act)
+    diag = [i for i in items if plan.recipe.get(i) and len(plan.recipe[i]) == 1 and len(plan.recipe[i][0]) == 1
+            and plan.recipe[i][0][0][0] == i]
+    k_of = {i: plan.recipe[i][0][0][1] for i in diag}
+    zero = [i for i in items if not plan.recipe.get(i)]
+    zset = set(zero)
+    runs_d = {it: c for it, c in _runs_of(diag, lambda i: (i, k_of[i])) if c >= 3}
+    runs_z = {it: c for it, c in _runs_of(zero, lambda i: (i, i)) if c >= 3}
+    fxt, skip = [], set()
+    for i in items:
+        if i in skip:
+            continue
+        if i in runs_d:
+            c = runs_d[i]
+            fxt += [f"{I3}for R in {i + 1} .. {i + c} loop",
+                    f"{I4}FXTP (L, R) := FS (S + 1, {_plus('R', k_of[i] - i)}) * XP (L, R);", f"{I3}end loop;"]
+            skip.update(range(i, i + c))
+        elif i in runs_z:
+            c = runs_z[i]
+            fxt += [f"{I3}for R in {i + 1} .. {i + c} loop  --  no row in F", f"{I4}FXTP (L, R) := 0.0;", f"{I3}end loop;"]
+            skip.update(range(i, i + c))
+        elif i in zset:
+            fxt.append(f"{I3}FXTP (L, {i + 1}) := 0.0;  --  {ada_comment(m.state_names[i])}: no row in F")
+        else:
+            for g, group in enumerate(plan.recipe[i]):
+                terms = prods(group, lambda c: "L", lambda c: c + 1)
+                rhs = (f"FXTP (L, {i + 1}) + " + (f"({terms})" if len(group) > 1 else terms)) if g else terms
+                fxt.append(f"{I3}FXTP (L, {i + 1}) := {rhs};")
+    decls = [f"{I2}Q0 : constant Positive := Pan_First (P);", f"{I2}Np : constant Natural := Pan_First (P + 1) - Q0;"]
+    if uses_r0:
+        decls.append(f"{I2}R0 : Positive;")
+    if uses_d:
+        decls.append(f"{I2}D : Long_Float;")
+    out += [f"{I1}--  FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel P, from XP = its rows of X,",
+            f"{I1}--  with F and Q of stage copy S (FXTP's inactive columns stay zero)",
+            f"{I1}procedure Lyapunov (P : Positive; S : Natural) is", *decls, f"{I1}begin",
+            f"{I2}--  FXP = F X: the panel's rows of F read only its rows of X", *chain(fx),
+            f"{I2}--  FXTP = X F': row L of X times every row of F",
+            f"{I2}for L in 1 .. Np loop", *fxt, f"{I2}end loop;",
+            *([f"{I2}--  + Q/2 on both", *q] if (q := chain(qx)) else []),
+            f"{I1}end Lyapunov;"]
     return out
 
 
@@ -413,7 +545,8 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Blk_Sh Blk_A Blk_R Blk_Cv Blk_T Blk_C Blk_Kh Blk_U N_Meas_Records Log_Measurement No_Index No_B Sched_Next
     Measurements_At R_Of V_Of A_Of S_Of Meas_Name Meas_Source Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
-    Write_Header Run Mission Mission_Simulation Lincov_Runtime""".split()
+    Write_Header Run Mission Mission_Simulation Lincov_Runtime
+    N_Panel Panel_Rows Pan_First Pan_Row Pan_Local Row_On FS QS Matrix_P XP KP FXP FXTP Stage_FQ Np Q0 R0 D""".split()
 )
 
 
@@ -783,46 +916,6 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
     matrix_fn("Dynamics_At", "time-varying entries of F and Q at a stage time (thesis 4.4.2)",
               [("F", m.F_blocks), ("Q", m.Q_blocks)], False)
 
-    # ---- F X, block by block (rk4 only: stm works with the component blocks)
-    mul_start = len(L)
-    add(f"{I1}--  Ym = F Xm through the non-zero blocks of F only (thesis 2.5.2); rows of F that are")
-    add(f"{I1}--  all zero are never written, so Ym must be a matrix used only here (zero from the start)")
-    add(f"{I1}procedure Mul_F (Xm : Matrix_N; Ym : in out Matrix_N) is")
-    assigned: set[int] = set()
-    mul_lines = []
-    ranges = {}
-    for blk in m.F_blocks:
-        ranges.setdefault(blk.label, _range_label(blk, "F"))
-    for pb in m.F_product:
-        mul_lines.append(f"{I2}--  {ranges.get(pb.label, ada_comment(pb.label))}")
-        for step in product_steps(pb.rows, assigned):
-            if isinstance(step, DiagonalRun):  # diagonal-only rows, all first written here: one loop
-                mul_lines += [
-                    f"{I2}for I in {step.first + 1} .. {step.stop} loop",
-                    f"{I3}for J in 1 .. N loop",
-                    f"{I4}Ym (I, J) := F (I, I) * Xm (I, J);",
-                    f"{I3}end loop;",
-                    f"{I2}end loop;",
-                ]
-                continue
-            r = step.row
-            ri = r.row + 1
-            terms = " + ".join(f"F ({ri}, {c + 1}) * Xm ({c + 1}, J)" for c in r.cols)
-            if step.accumulate:
-                rhs = f"Ym ({ri}, J) + " + (f"({terms})" if len(r.cols) > 1 else terms)
-            else:
-                rhs = terms
-            mul_lines += [f"{I2}for J in 1 .. N loop", f"{I3}Ym ({ri}, J) := {rhs};", f"{I2}end loop;"]
-    if not m.F_product:
-        add(f"{I2}pragma Unreferenced (Xm);")
-        add(f"{I2}pragma Unmodified (Ym);")
-    add(f"{I1}begin")
-    L.extend(mul_lines or [f"{I2}null;  --  F = 0"])
-    add(f"{I1}end Mul_F;")
-    add("")
-    if m.integrator != "rk4":
-        del L[mul_start:]
-
     # ---- Q added through its non-zero entries only (stm: the step's Q0, Qm, Q1)
     q_start = len(L)
     has_Q = any(blk.entries for blk in m.Q_blocks)
@@ -878,17 +971,16 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
               ["A (J, I) := A (I, J);"], False)
 
     if m.integrator == "rk4":
-        active = active_runs(n, m.F_product, m.Q_blocks)
-        L.extend(_lyapunov_lines(m, active))
-        add("")
+        plan = panel_plan(n, m.F_product, m.Q_blocks, m.F_components)
+        if plan.panels:  # (F = 0 and Q = 0: E never changes)
+            L.extend(_panel_lines(m, plan))
+            add("")
 
     # ---- propagation
     add(f"{I1}--  ---- covariance propagation over one step (SEMANTICS.md); every step below is")
     add(f"{I1}--  elementwise on symmetric matrices, so E stays exactly symmetric")
     if m.integrator == "rk4":
-        if active:  # (F = 0 and Q = 0: E never changes)
-            add(f"{I1}Kacc, X : Matrix_N := Zero_N;")
-        L.extend(_STATEMENTS.function(rk4_propagate(active, n, inactive_read(m, active))))
+        L.extend(_STATEMENTS.function(rk4_propagate(plan)))
     else:
         Fn = "F" if any(blk.entries for blk in m.F_blocks) else "Zero_N"
         comps = m.F_components

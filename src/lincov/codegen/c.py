@@ -913,19 +913,18 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
                 rec = plan.recipe.get(i)
                 if not rec:
                     lines.append(f"{I2}for (j = 0; j < N; ++j) FXP[{l}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
-                    continue
-                for g, group in enumerate(rec):
+                for g, group in enumerate(rec or ()):
                     lines.append(f"{I2}for (j = 0; j < N; ++j) FXP[{l}][j] {'+=' if g else '='} "
                                  f"{prods(group, lambda c: loc[c], lambda c: 'j')};")
                 for c, k in plan.q_terms.get(i, ()):
                     qlines.append(f"{I2}FXP[{l}][{c}] += 0.5 * q[{k}]; FXTP[{l}][{c}] += 0.5 * q[{k}];")
         else:
             a = sg.rows[0]
-            lines.append(f"{I2}const int r0 = pan_row[q0];")
             if sg.f0 is None:
                 lines.append(f"{I2}for (l = 0; l < np; ++l) for (j = 0; j < N; ++j) FXP[l][j] = 0.0; /* no row in F */")
             else:
-                lines += [f"{I2}for (l = 0; l < np; ++l) {{",
+                lines += [f"{I2}const int r0 = pan_row[q0];",
+                          f"{I2}for (l = 0; l < np; ++l) {{",
                           f"{I3}const double d = f[{_offset(sg.f0, 'r0', a)} + l];",
                           f"{I3}for (j = 0; j < N; ++j) FXP[l][j] = d * XP[l][j];",
                           f"{I2}}}"]
