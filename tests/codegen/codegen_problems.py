@@ -270,8 +270,9 @@ def _diag(values) -> sp.ImmutableMatrix:
 
 def panels(read: bool = True, update="joseph", integrator="rk4", measured: bool = True, varying: bool = True) -> Problem:
     """16 states whose F coupling graph has every shape the rk4 row panels handle
-    (codegen/sparsity.panel_plan): a non-contiguous component {0, 3, 5} whose rows 3 and 5
-    are written by two F blocks each (a sum added to a sum), Markov states alone (1, 2 and
+    (codegen/sparsity.panel_plan): a non-contiguous component {0, 3, 5}: row 3 one sum of
+    three products (plus a second block's product when ``read``), row 5 a product plus a
+    second block's sum of two (a sum added to a sum: the order of the terms matters), Markov states alone (1, 2 and
     the run 9..14, longer than a panel of 4 rows), a random walk with a row of Q but none of
     F (4), two Markov states with correlated noise (7, 8: a Q entry between two components),
     an inactive state (6) that F reads when ``read`` (then every row is visited, the
@@ -285,10 +286,9 @@ def panels(read: bool = True, update="joseph", integrator="rk4", measured: bool 
     spring = -0.01 * (1 + sp.sin(T / 40) / 5) if varying else sp.Float(-0.01)
     F = [
         Block(0, 3, M([[1]]), True, "a.x kinematics"),
-        Block(3, 0, M([[spring]]), not varying, "a.v spring"),
-        Block(3, 5, M([[1]]), True, "a.v driven by the bias a.b"),
+        Block(3, 0, M([[spring, 0, 0, -0.02, 0, 1]]), not varying, "a.v spring, drag and the bias a.b"),
         Block(5, 5, M([[-1 / 300]]), True, "a.b markov"),
-        Block(5, 0, M([[1e-4]]), True, "a.b leaks from a.x"),
+        Block(5, 0, M([[1e-4, 0, 0, 3e-3]]), True, "a.b leaks from a.x and a.v"),
         Block(1, 1, M([[-1 / 50, 0], [0, -1 / 80]]), True, "m markov"),
         Block(7, 7, M([[-1 / 30, 0], [0, -1 / 40]]), True, "p markov"),
         Block(9, 9, _diag([-1.0 / (20 + 7 * k) for k in range(6)]), True, "s markov"),
@@ -315,6 +315,7 @@ def panels(read: bool = True, update="joseph", integrator="rk4", measured: bool 
     rng = np.random.default_rng(16)
     G = rng.normal(size=(16, 16))
     P0 = G @ G.T / 16 + np.diag(np.linspace(1.0, 4.0, 16))
+    P0 = (P0 + P0.T) / 2  # exactly symmetric
     return Problem(
         name="panels", states=states, groups=groups, bodies=(), trajectories=(), signals=(),
         F=tuple(F), Q=Q, schedules=schedules, measurements=meas,

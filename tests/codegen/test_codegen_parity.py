@@ -35,6 +35,9 @@ CASES = {
     # a random-constant bias that F reads, and a measurement bias that only the update touches
     "static-read-joseph-rk4": lambda: P.static_states(True, "joseph", "rk4"),
     "static-mirrored-shepperd-rk4": lambda: P.static_states(False, "shepperd", "rk4"),
+    # the rk4 row panels: a non-contiguous component, runs of single states, Q between components
+    "panels-read-joseph-rk4": lambda: P.panels(True, "joseph"),
+    "panels-mirrored-shepperd-rk4": lambda: P.panels(False, "shepperd"),
     # the engine's own test Problems
     "engine-oscillator-rk4": lambda: EP.oscillator(),
     "engine-oscillator-stm": lambda: EP.oscillator(integrator="stm"),

@@ -42,6 +42,7 @@ CASES = {
     "consider-shepperd": lambda: P.consider_underweight("shepperd", "rk4"),
     "double_integrator-reduced-stm": lambda: P.double_integrator("reduced", "stm"),
     "static-read": lambda: P.static_states(True),  # rk4 over split runs of active states
+    "panels": lambda: P.panels(True),  # rk4 row panels of every shape (codegen/sparsity.panel_plan)
 }
 
 

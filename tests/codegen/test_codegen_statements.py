@@ -285,11 +285,33 @@ def test_printers_keep_the_tree_and_count_ada_indices_from_one():
     assert cp.stmt(st.Assign(a, st.Bin("+", a, st.Bin("+", b, c))), 0) == ["a = a + (b + c);"]
 
 
-def _rk4_case(F0, F1, Q, E0, t0, t1, active=None, inactive_read=False):
-    """One step of the rk4 tree with f(X) = F(t) X + X F(t)' + Q, lyapunov(X) leaving
-    FX = F X + Q/2 and FXT = FX' as the printed programs do; the reference: the classical
-    RK4 formulas written with NumPy on whole matrices (thesis figure 4-23)."""
+def _plan_of(F0, F1, Q, height=None):
+    """The rk4 panel plan of F(t) = F0 + t F1 and Q (their non-zero patterns) on n states."""
+    from lincov.codegen.model import Entry, ProductBlock, ProductRow
+    from lincov.codegen.sparsity import panel_plan
+    from lincov.model.structure import components
+
+    n = F0.shape[0]
+    nz = (F0 != 0) | (F1 != 0)
+    rows = tuple(ProductRow(i, tuple(int(c) for c in np.flatnonzero(nz[i]))) for i in range(n) if nz[i].any())
+
+    class QB:
+        entries = tuple(Entry(i, j, None) for i in range(n) for j in range(i, n) if Q[i, j] != 0)
+
+    comps = components(n, ((r.row, c) for r in rows for c in r.cols))
+    return panel_plan(n, (ProductBlock("F", rows),), (QB(),), comps, height)
+
+
+def _rk4_case(F0, F1, Q, E0, t0, t1, height=None, read=None):
+    """One step of the rk4 tree with f(X) = F(t) X + X F(t)' + Q.  ``lyapunov(p, s)`` is
+    written here from the panel's rows alone: FXP = F[rows] X (X's rows looked up among the
+    panel's: a row outside it is a KeyError) + Q[rows]/2 and FXTP = X[rows] F' + Q[rows]/2.
+    The reference: the classical RK4 formulas written with NumPy on whole matrices (thesis
+    figure 4-23), to 1e-12; E must come out exactly symmetric."""
     n = E0.shape[0]
+    plan = _plan_of(F0, F1, Q, height)
+    if read is not None:
+        assert plan.inactive_read == read
 
     def Fat(t):
         return F0 + t * F1
@@ -303,52 +325,96 @@ def _rk4_case(F0, F1, Q, E0, t0, t1, active=None, inactive_read=False):
     k3 = f(t0 + dt / 2, E0 + dt / 2 * k2)
     k4 = f(t1, E0 + dt * k3)
     ref = E0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    state = {"t": t0}
-    env = {"N": n, "E": E0.copy(), "FX": np.zeros((n, n)), "FXT": np.zeros((n, n)), "Kacc": np.zeros((n, n)),
-           "X": np.zeros((n, n)), "nominal_at": lambda t, stage, a, b: None,
-           "dynamics_at": lambda t: state.__setitem__("t", t)}
+    first, rows, local = plan.tables()
+    h = plan.max_rows
+    E0 = (E0 + E0.T) / 2  # exactly symmetric, as the programs' E at every step
+    state = {"t": t0, "stages": {}}
+    env = {"N": n, "NPANEL": len(plan.panels), "E": E0.copy(), "pan_first": first, "pan_row": rows, "pan_local": local,
+           "row_on": [1 if i in plan.active() else 0 for i in range(n)],
+           **{a: np.zeros((h, n)) for a in ("XP", "KP", "FXP", "FXTP")},
+           "nominal_at": lambda t, stage, a, b: None,
+           "dynamics_at": lambda t: state.__setitem__("t", t),
+           "stage_FQ": lambda s: state["stages"].__setitem__(s, (Fat(state["t"]), Q))}
 
-    def lyapunov(X):
-        env["FX"][...] = Fat(state["t"]) @ X + Q / 2
-        env["FXT"][...] = env["FX"].T
+    def lyapunov(p, s):
+        F, Qs = state["stages"][s]
+        pan = plan.panels[p]
+        at = {i: l for l, i in enumerate(pan)}
+        XP = env["XP"]
+        for l, i in enumerate(pan):
+            acc = np.zeros(n)
+            for c in np.flatnonzero(F[i]):
+                acc = acc + F[i, c] * XP[at[c]]  # KeyError: F X would read a row outside the panel
+            env["FXP"][l] = acc + Qs[i] / 2
+            acc = np.zeros(n)  # row l of X times F', summed in the order of F X's rows
+            for j in range(n):
+                for c in np.flatnonzero(F[j]):
+                    acc[j] = acc[j] + F[j, c] * XP[l, c]
+            env["FXTP"][l] = acc + Qs[i] / 2
 
     env["lyapunov"] = lyapunov
-    Machine(env).call(rk4_propagate(active, n, inactive_read), t0=t0, t1=t1)
+    Machine(env).call(rk4_propagate(plan), t0=t0, t1=t1)
     np.testing.assert_allclose(env["E"], ref, rtol=1e-12, atol=1e-12)
-    assert np.array_equal(env["E"], env["E"].T)  # every entry one sum FX[i][j] + FX[j][i]: exactly symmetric
+    assert np.array_equal(env["E"], env["E"].T)  # every entry one sum FXP[i][j] + FXTP[i][j]: exactly symmetric
+    return plan
 
 
 def test_rk4_step_against_numpy():
-    """The whole matrix (no static states), with a time-varying F."""
+    """The whole matrix (no static states, one component), with a time-varying F."""
     rng = np.random.default_rng(3)
     n = 5
     F0, F1 = rng.normal(size=(n, n)), rng.normal(size=(n, n)) * 0.1
     Q = np.diag(rng.uniform(0.1, 1.0, size=n))
     G = rng.normal(size=(n, n))
-    _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45)
+    plan = _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45)
+    assert plan.panels == ((0, 1, 2, 3, 4),)
+
+
+def test_rk4_step_by_panels_of_components_and_runs():
+    """Components {0, 3, 5} (not contiguous) and {1, 6}, and the single Markov states 2, 4 and
+    7..13 (a run of 9 cut into panels of 4 rows, and the Q entry between 8 and 9 takes them
+    out of it), time-varying F: every panel carries the four stages from its own rows of E."""
+    rng = np.random.default_rng(5)
+    n = 14
+    F0, F1 = np.zeros((n, n)), np.zeros((n, n))
+    for i, j in ((0, 3), (3, 5), (5, 0), (3, 3), (1, 6), (6, 1), (6, 6)):
+        F0[i, j] = rng.normal()
+    F1[3, 0] = 0.2
+    for i in (2, 4, *range(7, 14)):
+        F0[i, i] = -rng.uniform(0.01, 0.1)
+    Q = np.diag(rng.uniform(0.1, 1.0, size=n))
+    Q[8, 9] = Q[9, 8] = 0.05
+    G = rng.normal(size=(n, n))
+    plan = _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45, height=4)
+    assert ((0, 3, 5), (1, 6)) == tuple(p for p in plan.panels if len(p) > 1 and p[1] != p[0] + 1)
+    assert (10, 11, 12, 13) in plan.panels and (8,) in plan.panels and (9,) in plan.panels
+    assert [s.rows for s in plan.segments if s.kind == "run"] == [(2,), (4,), (7,), (10, 11, 12, 13)]  # runs: consecutive states
 
 
 def test_rk4_step_visits_only_the_active_states():
     """States 2, 5 and 6 have no row in F or Q (as B2's beacons): the step visits the rows of
     the others and, in rows 2, 5, 6, their columns; F reads the column of state 5 (a random
-    constant driving state 4), so X = E is copied on the inactive block first.  The Q has an
-    off-diagonal entry (split in halves at (i, j) and (j, i)).  Reference: the whole-matrix
-    NumPy RK4 (the entries among 2, 5, 6 must come out unchanged)."""
-    from lincov.codegen.sparsity import active_runs, inactive_runs
+    constant driving state 4), so every row is in a panel and the inactive ones are visited
+    at the active columns only (X = E elsewhere).  The Q has an off-diagonal entry (split in
+    halves at (i, j) and (j, i)).  Reference: the whole-matrix NumPy RK4 (the entries among
+    2, 5, 6 must come out unchanged)."""
+    from lincov.codegen.sparsity import inactive_runs
 
     F0, F1, Q, E0 = _active_states_case(8, (1, 3))
     F0[4, 5] = 1.0
-    runs = ((0, 2), (3, 5))
-    assert inactive_runs(7, runs) == ((2, 3), (5, 7))
-    _rk4_case(F0, F1, Q, E0, 0.3, 0.45, runs, inactive_read=True)
+    plan = _rk4_case(F0, F1, Q, E0, 0.3, 0.45, read=True)
+    assert plan.runs == ((0, 2), (3, 5))
+    assert inactive_runs(7, plan.runs) == ((2, 3), (5, 7))
+    assert sorted(i for p in plan.panels for i in p) == list(range(7))
 
 
 def test_rk4_step_mirrors_the_inactive_rows():
-    """As above without F reading an inactive column: the stages visit the active rows only
+    """As above without F reading an inactive column: the panels hold the active rows only
     and E's inactive rows are mirrored from its active ones after the step.  Reference: the
     whole-matrix NumPy RK4."""
     F0, F1, Q, E0 = _active_states_case(9, (0, 4))
-    _rk4_case(F0, F1, Q, E0, 0.3, 0.45, ((0, 2), (3, 5)), inactive_read=False)
+    plan = _rk4_case(F0, F1, Q, E0, 0.3, 0.45, read=False)
+    assert sorted(i for p in plan.panels for i in p) == [0, 1, 3, 4]
 
 
 def _active_states_case(seed: int, q: tuple[int, int]):
