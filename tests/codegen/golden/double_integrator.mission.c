@@ -124,16 +124,6 @@ static void dynamics_at(double t)
     /* none */
 }
 
-/* Y = F A through the non-zero blocks of F only (thesis 2.5.2); rows of F that are
- * all zero are never written, so Y must be an array used only here (static zero). */
-static void mul_F(double (*A)[N], double (*Y)[N])
-{
-    int i, j;
-    (void)i;
-    /* F[0:1, 1:2]: cart.x kinematics dx/dt = xdot */
-    for (j = 0; j < N; ++j) Y[0][j] = F[0][1] * A[1][j];
-}
-
 #define TILE 32
 /* A[j][i] = A[i][j] for j > i, by tiles: the lower triangle mirrors the upper one */
 static void mirror(double (*A)[N])
@@ -149,67 +139,118 @@ static void mirror(double (*A)[N])
 
 /* f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',
  * so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
- * FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states
- * (rows of F or Q not all zero: 0..1): FXT is
- * written on their columns only (in the rows the step reads), zero elsewhere */
-static double FX[N][N], FXT[N][N];
-static void lyapunov(double (*A)[N])
+ * FXT = FX'.  By row panels of the components of F's coupling graph (a component's rows of F X
+ * read only its rows of X; a row of X F' is a row of X times F'), so the four stages of a panel
+ * stay in its rows.  Panels: cart.x..cart.xdot (one component).
+ * Active states (rows of F or Q not all zero): 0..1 */
+#define NPANEL 1
+#define PANEL_ROWS 2
+static const int pan_first[2] = {0, 2};
+static const int pan_row[2] = {0, 1};
+static const int pan_local[2] = {0, 1};
+static double FS[3][1], QS[3][1]; /* F, Q at t0, tm, t1 */
+static double XP[PANEL_ROWS][N], KP[PANEL_ROWS][N], FXP[PANEL_ROWS][N], FXTP[PANEL_ROWS][N];
+/* the possibly non-zero entries of F and Q (upper triangle) into stage copy s of the rk4 step */
+static void stage_FQ(int s)
 {
-    int i, j;
-    mul_F(A, FX);
-    for (j = 0; j < N; ++j) FX[1][j] = 0.0; /* cart.xdot: no row in F */
-    /* Q[1:2, 1:2]: cart.xdot white acceleration */
-    FX[1][1] += 0.5 * Q[1][1];
-    /* FXT = FX' on the rows 0..1 and columns 0..1 */
-    for (j = 0; j < 2; ++j) for (i = 0; i < 2; ++i) FXT[i][j] = FX[j][i];
+    int i;
+    double *f = FS[s], *q = QS[s];
+    (void)i;
+    f[0] = F[0][1];
+    q[0] = Q[1][1];
+}
+/* FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel p, from XP = its rows of X,
+ * with F and Q of stage copy s (FXTP's inactive columns stay zero) */
+static void lyapunov(int p, int s)
+{
+    const double *f = FS[s], *q = QS[s];
+    const int q0 = pan_first[p], np = pan_first[p + 1] - q0;
+    int l, j;
+    (void)q0;
+    /* FXP = F X: the panel's rows of F read only its rows of X */
+    if (p < 1) { /* cart.x..cart.xdot */
+        for (j = 0; j < N; ++j) FXP[0][j] = f[0] * XP[1][j];
+        for (j = 0; j < N; ++j) FXP[1][j] = 0.0; /* cart.xdot: no row in F */
+    }
+    /* FXTP = X F': row l of X times every row of F */
+    for (l = 0; l < np; ++l) {
+        FXTP[l][0] = f[0] * XP[l][1];
+        FXTP[l][1] = 0.0; /* cart.xdot: no row in F */
+    }
+    /* + Q/2 on both */
+    if (p < 1) { /* cart.x..cart.xdot */
+        FXP[1][1] += 0.5 * q[0]; FXTP[1][1] += 0.5 * q[0];
+    }
 }
 
 /* ---- covariance propagation over one step (SEMANTICS.md); every step below is
  * elementwise on symmetric matrices, so E stays exactly symmetric ---- */
-static double Kacc[N][N], X[N][N];
 /* rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),
  * E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;
- * f = FX + FXT (lyapunov), visited only where it may be non-zero */
+ * f = FX + FXT (lyapunov), by row panels that carry all four stages (E read and written once) */
 static void propagate(double t0, double t1)
 {
-    int i, j;
+    int j, p, q;
     const double dt = t1 - t0;
     const double h = dt / 2.0;
     const double tm = 0.5 * (t0 + t1);
     double k;
-    lyapunov(E); /* k1 */
-    for (i = 0; i < 2; ++i) {
-        for (j = 0; j < N; ++j) {
-            k = FX[i][j] + FXT[i][j];
-            Kacc[i][j] = k;
-            X[i][j] = E[i][j] + h * k;
-        }
-    }
+    int l;
+    int r;
+    /* the possibly non-zero entries of F and Q at t0, tm and t1 (stage copies 0, 1, 2) */
+    stage_FQ(0);
     nominal_at(tm, 1, t0, t1);
     dynamics_at(tm);
-    lyapunov(X); /* k2 */
-    for (i = 0; i < 2; ++i) {
-        for (j = 0; j < N; ++j) {
-            k = FX[i][j] + FXT[i][j];
-            Kacc[i][j] += 2.0 * k;
-            X[i][j] = E[i][j] + h * k;
-        }
-    }
-    lyapunov(X); /* k3 */
-    for (i = 0; i < 2; ++i) {
-        for (j = 0; j < N; ++j) {
-            k = FX[i][j] + FXT[i][j];
-            Kacc[i][j] += 2.0 * k;
-            X[i][j] = E[i][j] + dt * k;
-        }
-    }
+    stage_FQ(1);
     nominal_at(t1, 2, t0, t1);
     dynamics_at(t1);
-    lyapunov(X); /* k4 */
-    for (i = 0; i < 2; ++i) {
-        for (j = 0; j < N; ++j) {
-            k = FX[i][j] + FXT[i][j];
-            E[i][j] += dt / 6.0 * (Kacc[i][j] + k);
+    stage_FQ(2);
+    for (p = 0; p < NPANEL; ++p) {
+        /* XP = the panel's rows of E (at every column: where f = 0, X stays E) */
+        for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
+            l = pan_local[q];
+            r = pan_row[q];
+            for (j = 0; j < N; ++j)
+                XP[l][j] = E[r][j];
+        }
+        lyapunov(p, 0); /* k1 */
+        for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
+            l = pan_local[q];
+            r = pan_row[q];
+            for (j = 0; j < N; ++j) {
+                k = FXP[l][j] + FXTP[l][j];
+                KP[l][j] = k;
+                XP[l][j] = E[r][j] + h * k;
+            }
+        }
+        lyapunov(p, 1); /* k2 */
+        for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
+            l = pan_local[q];
+            r = pan_row[q];
+            for (j = 0; j < N; ++j) {
+                k = FXP[l][j] + FXTP[l][j];
+                KP[l][j] += 2.0 * k;
+                XP[l][j] = E[r][j] + h * k;
+            }
+        }
+        lyapunov(p, 1); /* k3 */
+        for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
+            l = pan_local[q];
+            r = pan_row[q];
+            for (j = 0; j < N; ++j) {
+                k = FXP[l][j] + FXTP[l][j];
+                KP[l][j] += 2.0 * k;
+                XP[l][j] = E[r][j] + dt * k;
+            }
+        }
+        lyapunov(p, 2); /* k4 */
+        for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
+            l = pan_local[q];
+            r = pan_row[q];
+            for (j = 0; j < N; ++j) {
+                k = FXP[l][j] + FXTP[l][j];
+                E[r][j] += dt / 6.0 * (KP[l][j] + k);
+            }
         }
     }
 }

@@ -61,16 +61,6 @@ package body Mission_Simulation is
       null;  --  none
    end Dynamics_At;
 
-   --  Ym = F Xm through the non-zero blocks of F only (thesis 2.5.2); rows of F that are
-   --  all zero are never written, so Ym must be a matrix used only here (zero from the start)
-   procedure Mul_F (Xm : Matrix_N; Ym : in out Matrix_N) is
-   begin
-      --  F(1..1, 2..2): cart.x kinematics dx/dt = xdot
-      for J in 1 .. N loop
-         Ym (1, J) := F (1, 2) * Xm (2, J);
-      end loop;
-   end Mul_F;
-
    Tile : constant := 32;  --  tiles of 32 x 32 keep the transposed reads in cache
    --  A (J, I) := A (I, J) for J > I, by tiles: the lower triangle mirrors the upper one
    procedure Mirror (A : in out Matrix_N) is
@@ -91,69 +81,121 @@ package body Mission_Simulation is
 
    --  f(X) = F X + X F' + Q (thesis eq. 2, the Lyapunov equation) for symmetric X: X F' = (F X)',
    --  so f(X) = FX + FXT with FX = F X + Q/2 (half of each entry of Q at (i, j) and at (j, i)) and
-   --  FXT = FX', one product F X per derivative.  FX is zero outside the rows of the active states
-   --  (rows of F or Q not all zero: 1..2): FXT is written on their columns only, zero elsewhere
-   FX, FXT : Matrix_N := Zero_N;
-   procedure Lyapunov (Xm : Matrix_N) is
+   --  FXT = FX'.  By row panels of the components of F's coupling graph (a component's rows of F X
+   --  read only its rows of X; a row of X F' is a row of X times F'), so the four stages of a panel
+   --  stay in its rows.  Active states (rows of F or Q not all zero): 1..2
+   N_Panel : constant := 1;
+   Panel_Rows : constant := 2;
+   Pan_First : constant Index_Array (1 .. 2) := (1, 3);
+   Pan_Row : constant Index_Array (1 .. 2) := (1, 2);
+   Pan_Local : constant Index_Array (1 .. 2) := (1, 2);
+   FS : Matrix (1 .. 3, 1 .. 1) := (others => (others => 0.0));  --  F at t0, tm, t1
+   QS : Matrix (1 .. 3, 1 .. 1) := (others => (others => 0.0));  --  Q at t0, tm, t1
+   subtype Matrix_P is Matrix (1 .. Panel_Rows, 1 .. N);
+   XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));
+
+   --  the possibly non-zero entries of F and Q (upper triangle) into stage copy S of the rk4 step
+   procedure Stage_FQ (S : Natural) is
    begin
-      Mul_F (Xm, FX);
-      for J in 1 .. N loop  --  cart.xdot: no row in F
-         FX (2, J) := 0.0;
-      end loop;
-      --  Q(2..2, 2..2): cart.xdot white acceleration
-      FX (2, 2) := FX (2, 2) + 0.5 * Q (2, 2);
-      for J in 1 .. 2 loop  --  FXT = FX' on these columns
-         for I in 1 .. 2 loop
-            FXT (I, J) := FX (J, I);
+      FS (S + 1, 1) := F (1, 2);
+      QS (S + 1, 1) := Q (2, 2);
+   end Stage_FQ;
+
+   --  FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel P, from XP = its rows of X,
+   --  with F and Q of stage copy S (FXTP's inactive columns stay zero)
+   procedure Lyapunov (P : Positive; S : Natural) is
+      Q0 : constant Positive := Pan_First (P);
+      Np : constant Natural := Pan_First (P + 1) - Q0;
+   begin
+      --  FXP = F X: the panel's rows of F read only its rows of X
+      if P = 1 then  --  cart.x..cart.xdot
+         for J in 1 .. N loop
+            FXP (1, J) := FS (S + 1, 1) * XP (2, J);
          end loop;
+         for J in 1 .. N loop  --  cart.xdot: no row in F
+            FXP (2, J) := 0.0;
+         end loop;
+      end if;
+      --  FXTP = X F': row L of X times every row of F
+      for L in 1 .. Np loop
+         FXTP (L, 1) := FS (S + 1, 1) * XP (L, 2);
+         FXTP (L, 2) := 0.0;  --  cart.xdot: no row in F
       end loop;
+      --  + Q/2 on both
+      if P = 1 then  --  cart.x..cart.xdot
+         FXP (2, 2) := FXP (2, 2) + 0.5 * QS (S + 1, 1);
+         FXTP (2, 2) := FXTP (2, 2) + 0.5 * QS (S + 1, 1);
+      end if;
    end Lyapunov;
 
    --  ---- covariance propagation over one step (SEMANTICS.md); every step below is
    --  elementwise on symmetric matrices, so E stays exactly symmetric
-   Kacc, X : Matrix_N := Zero_N;
    --  rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),
    --  E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;
-   --  f = FX + FXT (lyapunov), visited only where it may be non-zero
+   --  f = FX + FXT (lyapunov), by row panels that carry all four stages (E read and written once)
    procedure Propagate (T0, T1 : Long_Float) is
       Dt : constant Long_Float := T1 - T0;
       H : constant Long_Float := Dt / 2.0;
       Tm : constant Long_Float := 0.5 * (T0 + T1);
       K : Long_Float;
+      L : Positive;
+      R : Positive;
    begin
-      Lyapunov (E);  --  k1
-      for I in 1 .. 2 loop
-         for J in 1 .. N loop
-            K := FX (I, J) + FXT (I, J);
-            Kacc (I, J) := K;
-            X (I, J) := E (I, J) + H * K;
-         end loop;
-      end loop;
+      --  the possibly non-zero entries of F and Q at t0, tm and t1 (stage copies 0, 1, 2)
+      Stage_FQ (0);
       Nominal_At (Tm, 1, T0, T1);
       Dynamics_At (Tm);
-      Lyapunov (X);  --  k2
-      for I in 1 .. 2 loop
-         for J in 1 .. N loop
-            K := FX (I, J) + FXT (I, J);
-            Kacc (I, J) := Kacc (I, J) + 2.0 * K;
-            X (I, J) := E (I, J) + H * K;
-         end loop;
-      end loop;
-      Lyapunov (X);  --  k3
-      for I in 1 .. 2 loop
-         for J in 1 .. N loop
-            K := FX (I, J) + FXT (I, J);
-            Kacc (I, J) := Kacc (I, J) + 2.0 * K;
-            X (I, J) := E (I, J) + Dt * K;
-         end loop;
-      end loop;
+      Stage_FQ (1);
       Nominal_At (T1, 2, T0, T1);
       Dynamics_At (T1);
-      Lyapunov (X);  --  k4
-      for I in 1 .. 2 loop
-         for J in 1 .. N loop
-            K := FX (I, J) + FXT (I, J);
-            E (I, J) := E (I, J) + Dt / 6.0 * (Kacc (I, J) + K);
+      Stage_FQ (2);
+      for P in 1 .. N_Panel loop
+         --  XP = the panel's rows of E (at every column: where f = 0, X stays E)
+         for Q in Pan_First (P) .. Pan_First (P + 1) - 1 loop
+            L := Pan_Local (Q);
+            R := Pan_Row (Q);
+            for J in 1 .. N loop
+               XP (L, J) := E (R, J);
+            end loop;
+         end loop;
+         Lyapunov (P, 0);  --  k1
+         for Q in Pan_First (P) .. Pan_First (P + 1) - 1 loop
+            L := Pan_Local (Q);
+            R := Pan_Row (Q);
+            for J in 1 .. N loop
+               K := FXP (L, J) + FXTP (L, J);
+               KP (L, J) := K;
+               XP (L, J) := E (R, J) + H * K;
+            end loop;
+         end loop;
+         Lyapunov (P, 1);  --  k2
+         for Q in Pan_First (P) .. Pan_First (P + 1) - 1 loop
+            L := Pan_Local (Q);
+            R := Pan_Row (Q);
+            for J in 1 .. N loop
+               K := FXP (L, J) + FXTP (L, J);
+               KP (L, J) := KP (L, J) + 2.0 * K;
+               XP (L, J) := E (R, J) + H * K;
+            end loop;
+         end loop;
+         Lyapunov (P, 1);  --  k3
+         for Q in Pan_First (P) .. Pan_First (P + 1) - 1 loop
+            L := Pan_Local (Q);
+            R := Pan_Row (Q);
+            for J in 1 .. N loop
+               K := FXP (L, J) + FXTP (L, J);
+               KP (L, J) := KP (L, J) + 2.0 * K;
+               XP (L, J) := E (R, J) + Dt * K;
+            end loop;
+         end loop;
+         Lyapunov (P, 2);  --  k4
+         for Q in Pan_First (P) .. Pan_First (P + 1) - 1 loop
+            L := Pan_Local (Q);
+            R := Pan_Row (Q);
+            for J in 1 .. N loop
+               K := FXP (L, J) + FXTP (L, J);
+               E (R, J) := E (R, J) + Dt / 6.0 * (KP (L, J) + K);
+            end loop;
          end loop;
       end loop;
    end Propagate;
