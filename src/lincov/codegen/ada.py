@@ -403,7 +403,10 @@ def _panel_lines(m, plan) -> list[str]:
     if nq:
         out.append(f"{I1}QS : Matrix (1 .. 3, 1 .. {nq}) := (others => (others => 0.0));  --  Q at t0, tm, t1")
     out += [f"{I1}subtype Matrix_P is Matrix (1 .. Panel_Rows, 1 .. N);",
-            f"{I1}XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));", ""]
+            f"{I1}XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));"]
+    if not nf:
+        out.append(f"{I1}pragma Warnings (Off, XP);  --  F = 0: f = Q, the stages write X but nothing reads it")
+    out.append("")
     # ---- Stage_FQ
     body = []
     loop = False
