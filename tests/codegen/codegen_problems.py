@@ -326,6 +326,16 @@ def panels(read: bool = True, update="joseph", integrator="rk4", measured: bool 
     )
 
 
+def zero_dynamics(integrator="rk4") -> Problem:
+    """gauss_markov's states with F = 0, Q = 0 and no measurements: E never changes (the
+    programs must still compile without warnings: nothing reads F or Q)."""
+    import dataclasses
+
+    p = gauss_markov(integrator=integrator)
+    return dataclasses.replace(p, F=(), Q=(), measurements=(), schedules=(),
+                               simulation=dataclasses.replace(p.simulation, covariance_times=(63.0,)))
+
+
 #: name -> builder, every builder called with its defaults
 ALL = {
     "gauss_markov": gauss_markov,

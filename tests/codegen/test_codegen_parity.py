@@ -38,6 +38,7 @@ CASES = {
     # the rk4 row panels: a non-contiguous component, runs of single states, Q between components
     "panels-read-joseph-rk4": lambda: P.panels(True, "joseph"),
     "panels-mirrored-shepperd-rk4": lambda: P.panels(False, "shepperd"),
+    "zero-dynamics-rk4": lambda: P.zero_dynamics("rk4"),  # no panels: E never changes
     # the engine's own test Problems
     "engine-oscillator-rk4": lambda: EP.oscillator(),
     "engine-oscillator-stm": lambda: EP.oscillator(integrator="stm"),

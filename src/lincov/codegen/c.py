@@ -231,7 +231,10 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add("static const int state_group[N] = {" + ", ".join(str(g) for g in m.group_of_state) + "};")
     add("")
     add("/* covariance E, dynamics F and noise intensity Q (thesis 2.3.1) */")
-    add("static double E[N][N], F[N][N], Q[N][N];")
+    if m.integrator == "rk4" and not any(blk.entries for blk in (*m.F_blocks, *m.Q_blocks)):
+        add("static double E[N][N]; /* F = 0 and Q = 0: the rk4 step leaves E unchanged */")
+    else:
+        add("static double E[N][N], F[N][N], Q[N][N];")
     add("")
     if m.measurements:
         add("static const char *const meas_name[NMEAS] = {" + ", ".join(c_string(x.name) for x in m.measurements) + "};")
@@ -860,9 +863,9 @@ def _stage_lines(m: CodeModel, plan) -> list[str]:
     if "[i]" not in code:
         out.append(f"{INDENT}(void)i;")
     if not plan.f_entries:
-        out.append(f"{INDENT}(void)f;")
+        out.append(f"{INDENT}(void)f; (void)F; /* F = 0 */")
     if not plan.q_entries:
-        out.append(f"{INDENT}(void)q;")
+        out.append(f"{INDENT}(void)q; (void)Q; /* Q = 0 */")
     return out + body + ["}"]
 
 
