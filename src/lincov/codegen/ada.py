@@ -33,7 +33,7 @@ from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock,
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
-from lincov.codegen.sparsity import DiagonalRun, component_tables, panel_plan, q_steps
+from lincov.codegen.sparsity import CopyRun, DiagonalRun, component_tables, copy_steps, panel_plan, q_steps, transpose_steps
 from lincov.codegen.statements import AdaPrinter
 
 INDENT = "   "  # GNAT style: three spaces
@@ -353,21 +353,6 @@ class _Emitter(CseBlocks):
         return _declare_block(decls, body, indent)
 
 
-def _runs_of(items, key):
-    """Maximal runs of consecutive ``items`` whose ``key(item)`` = (i, k) both step by one:
-    ``[(first item, count), ...]`` in order (as the C printer's)."""
-    out = []
-    for it in items:
-        i, k = key(it)
-        if out:
-            (i0, k0), c = key(out[-1][0]), out[-1][1]
-            if i == i0 + c and k == k0 + c:
-                out[-1] = (out[-1][0], c + 1)
-                continue
-        out.append((it, 1))
-    return out
-
-
 def _plus(base: str, d: int) -> str:
     return base if d == 0 else f"{base} {'+' if d > 0 else '-'} {abs(d)}"
 
@@ -409,19 +394,14 @@ def _panel_lines(m, plan) -> list[str]:
     out.append("")
     # ---- Stage_FQ
     body = []
-    loop = False
     for which, arr, entries in (("F", "FS", plan.f_entries), ("Q", "QS", plan.q_entries)):
-        for ent, cnt in _runs_of(list(enumerate(entries)), lambda e: (e[1][0], e[0]) if e[1][0] == e[1][1] else (-9, -9 - e[0] * 7)):
-            k, (r, c) = ent
-            if cnt >= 3:
-                loop = True
-                body += [f"{I2}for I in {r + 1} .. {r + cnt} loop",
-                         f"{I3}{arr} (S + 1, {_plus('I', k - r)}) := {which} (I, I);", f"{I2}end loop;"]
+        for st in copy_steps(entries):
+            if isinstance(st, CopyRun):
+                body += [f"{I2}for I in {st.first + 1} .. {st.stop} loop",
+                         f"{I3}{arr} (S + 1, {_plus('I', st.k0 - st.first)}) := {which} (I, I);", f"{I2}end loop;"]
             else:
-                for d in range(cnt):
-                    kk, (rr, cc) = k + d, entries[k + d]
-                    body.append(f"{I2}{arr} (S + 1, {kk + 1}) := {which} ({rr + 1}, {cc + 1});")
-    del loop
+                k, r, c = st
+                body.append(f"{I2}{arr} (S + 1, {k + 1}) := {which} ({r + 1}, {c + 1});")
     out += [f"{I1}--  the possibly non-zero entries of F and Q (upper triangle) into stage copy S of the rk4 step",
             f"{I1}procedure Stage_FQ (S : Natural) is", f"{I1}begin", *body, f"{I1}end Stage_FQ;", ""]
 
@@ -488,32 +468,19 @@ def _panel_lines(m, plan) -> list[str]:
             res.append(f"{I2}end if;")
         return res
 
-    act = plan.active()
-    items = sorted(act)
-    diag = [i for i in items if plan.recipe.get(i) and len(plan.recipe[i]) == 1 and len(plan.recipe[i][0]) == 1
-            and plan.recipe[i][0][0][0] == i]
-    k_of = {i: plan.recipe[i][0][0][1] for i in diag}
-    zero = [i for i in items if not plan.recipe.get(i)]
-    zset = set(zero)
-    runs_d = {it: c for it, c in _runs_of(diag, lambda i: (i, k_of[i])) if c >= 3}
-    runs_z = {it: c for it, c in _runs_of(zero, lambda i: (i, i)) if c >= 3}
-    fxt, skip = [], set()
-    for i in items:
-        if i in skip:
-            continue
-        if i in runs_d:
-            c = runs_d[i]
-            fxt += [f"{I3}for R in {i + 1} .. {i + c} loop",
-                    f"{I4}FXTP (L, R) := FS (S + 1, {_plus('R', k_of[i] - i)}) * XP (L, R);", f"{I3}end loop;"]
-            skip.update(range(i, i + c))
-        elif i in runs_z:
-            c = runs_z[i]
-            fxt += [f"{I3}for R in {i + 1} .. {i + c} loop  --  no row in F", f"{I4}FXTP (L, R) := 0.0;", f"{I3}end loop;"]
-            skip.update(range(i, i + c))
-        elif i in zset:
-            fxt.append(f"{I3}FXTP (L, {i + 1}) := 0.0;  --  {ada_comment(m.state_names[i])}: no row in F")
+    fxt = []
+    for st in transpose_steps(plan):
+        if st.kind == "diag":
+            fxt += [f"{I3}for R in {st.first + 1} .. {st.stop} loop",
+                    f"{I4}FXTP (L, R) := FS (S + 1, {_plus('R', st.k0 - st.first)}) * XP (L, R);", f"{I3}end loop;"]
+        elif st.kind == "zeros" and st.stop - st.first >= 3:
+            fxt += [f"{I3}for R in {st.first + 1} .. {st.stop} loop  --  no row in F", f"{I4}FXTP (L, R) := 0.0;", f"{I3}end loop;"]
+        elif st.kind == "zeros":
+            fxt += [f"{I3}FXTP (L, {i + 1}) := 0.0;  --  {ada_comment(m.state_names[i])}: no row in F"
+                    for i in range(st.first, st.stop)]
         else:
-            for g, group in enumerate(plan.recipe[i]):
+            i = st.first
+            for g, group in enumerate(st.recipe):
                 terms = prods(group, lambda c: "L", lambda c: c + 1)
                 rhs = (f"FXTP (L, {i + 1}) + " + (f"({terms})" if len(group) > 1 else terms)) if g else terms
                 fxt.append(f"{I3}FXTP (L, {i + 1}) := {rhs};")

@@ -24,7 +24,7 @@ from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, bl
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
-from lincov.codegen.sparsity import DiagonalRun, component_tables, panel_plan, product_steps, q_steps
+from lincov.codegen.sparsity import CopyRun, DiagonalRun, component_tables, copy_steps, panel_plan, q_steps, transpose_steps
 
 INDENT = "    "
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -823,21 +823,6 @@ def _specific_force_used(m: CodeModel) -> set[int]:
     return used
 
 
-def _runs_of(items, key):
-    """Maximal runs of consecutive ``items`` whose ``key(item)`` = (i, k) both step by one:
-    ``[(first item, count), ...]`` in order."""
-    out = []
-    for it in items:
-        i, k = key(it)
-        if out:
-            (i0, k0), c = key(out[-1][0]), out[-1][1]
-            if i == i0 + c and k == k0 + c:
-                out[-1] = (out[-1][0], c + 1)
-                continue
-        out.append((it, 1))
-    return out
-
-
 def _offset(k0: int, base: str, a: int) -> str:
     """``k0 - a + base`` as C text (the flat index of state ``base`` in a run from ``a``)."""
     d = k0 - a
@@ -851,14 +836,12 @@ def _stage_lines(m: CodeModel, plan) -> list[str]:
            f"{INDENT}double *f = FS[s], *q = QS[s];"]
     body = []
     for which, arr, entries in (("F", "f", plan.f_entries), ("Q", "q", plan.q_entries)):
-        for (ent, cnt) in _runs_of(list(enumerate(entries)), lambda e: (e[1][0], e[0]) if e[1][0] == e[1][1] else (-9, -9 - e[0] * 7)):
-            k, (r, c) = ent
-            if cnt >= 3:
-                body.append(f"{INDENT}for (i = {r}; i < {r + cnt}; ++i) {arr}[{_offset(k, 'i', r)}] = {which}[i][i];")
+        for st in copy_steps(entries):
+            if isinstance(st, CopyRun):
+                body.append(f"{INDENT}for (i = {st.first}; i < {st.stop}; ++i) {arr}[{_offset(st.k0, 'i', st.first)}] = {which}[i][i];")
             else:
-                for d in range(cnt):
-                    kk, (rr, cc) = k + d, entries[k + d]
-                    body.append(f"{INDENT}{arr}[{kk}] = {which}[{rr}][{cc}];")
+                k, r, c = st
+                body.append(f"{INDENT}{arr}[{k}] = {which}[{r}][{c}];")
     code = "\n".join(body)
     if "[i]" not in code:
         out.append(f"{INDENT}(void)i;")
@@ -958,35 +941,17 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
         return res
 
     # FXT: every row j of F applied to row l of X (runs of diagonal rows as one loop)
-    act = plan.active()
     fxt = []
-    items = sorted(act)
-    diag = [i for i in items if plan.recipe.get(i) and len(plan.recipe[i]) == 1 and len(plan.recipe[i][0]) == 1
-            and plan.recipe[i][0][0][0] == i]
-    dset = set(diag)
-    k_of = {i: plan.recipe[i][0][0][1] for i in diag}
-    zero = [i for i in items if not plan.recipe.get(i)]
-    zset = set(zero)
-    runs_d = {it: c for it, c in _runs_of(diag, lambda i: (i, k_of[i])) if c >= 3}
-    runs_z = {it: c for it, c in _runs_of(zero, lambda i: (i, i)) if c >= 3}
-    skip = set()
-    for i in items:
-        if i in skip:
-            continue
-        if i in runs_d:
-            c = runs_d[i]
-            fxt.append(f"{I2}for (r = {i}; r < {i + c}; ++r) FXTP[l][r] = f[{_offset(k_of[i], 'r', i)}] * XP[l][r];")
-            skip.update(range(i, i + c))
-        elif i in runs_z:
-            c = runs_z[i]
-            fxt.append(f"{I2}for (r = {i}; r < {i + c}; ++r) FXTP[l][r] = 0.0; /* no row in F */")
-            skip.update(range(i, i + c))
-        elif i in zset:
-            fxt.append(f"{I2}FXTP[l][{i}] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+    for st in transpose_steps(plan):
+        if st.kind == "diag":
+            fxt.append(f"{I2}for (r = {st.first}; r < {st.stop}; ++r) FXTP[l][r] = f[{_offset(st.k0, 'r', st.first)}] * XP[l][r];")
+        elif st.kind == "zeros" and st.stop - st.first >= 3:
+            fxt.append(f"{I2}for (r = {st.first}; r < {st.stop}; ++r) FXTP[l][r] = 0.0; /* no row in F */")
+        elif st.kind == "zeros":
+            fxt += [f"{I2}FXTP[l][{i}] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */" for i in range(st.first, st.stop)]
         else:
-            for g, group in enumerate(plan.recipe[i]):
-                fxt.append(f"{I2}FXTP[l][{i}] {'+=' if g else '='} {prods(group, lambda c: 'l', lambda c: c)};")
-    del dset
+            for g, group in enumerate(st.recipe):
+                fxt.append(f"{I2}FXTP[l][{st.first}] {'+=' if g else '='} {prods(group, lambda c: 'l', lambda c: c)};")
     body = ["/* FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel p, from XP = its rows of X,",
             " * with F and Q of stage copy s (FXTP's inactive columns stay zero) */",
             "static void lyapunov(int p, int s)", "{"]
@@ -995,9 +960,8 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
              f"{INDENT}for (l = 0; l < np; ++l) {{", *fxt, f"{INDENT}}}",
              f"{INDENT}/* + Q/2 on both */", *chain(qx)]
     text = "\n".join(inner)
-    import re as _re
-    code = _re.sub(r"/\*.*?\*/", "", text, flags=_re.S)
-    ints = [v for v in ("l", "j", "r") if _re.search(rf"\b{v}\b", code)]
+    code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    ints = [v for v in ("l", "j", "r") if re.search(rf"\b{v}\b", code)]
     body.append(f"{INDENT}const double *f = FS[s], *q = QS[s];")
     body.append(f"{INDENT}const int q0 = pan_first[p], np = pan_first[p + 1] - q0;")
     if ints:
@@ -1006,7 +970,7 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
         body.append(f"{INDENT}(void)f;")
     if not plan.q_entries:
         body.append(f"{INDENT}(void)q;")
-    if not _re.search(r"\bq0\b", code):
+    if not re.search(r"\bq0\b", code):
         body.append(f"{INDENT}(void)q0;")
     return out + body + inner + ["}"]
 

@@ -298,3 +298,82 @@ def panel_plan(n: int, product, q_blocks, components, height: int | None = None)
     return PanelPlan(n, runs, read, height, tuple(f_entries), tuple(q_entries),
                      {i: tuple(g) for i, g in recipe.items()}, {i: tuple(t) for i, t in q_terms.items()},
                      tuple(panels), tuple(segments))
+
+
+@dataclass(frozen=True)
+class CopyRun:
+    """Stage-copy entries ``k0 .. k0 + stop - first - 1`` are the diagonal entries of the
+    states ``first .. stop - 1``: one loop."""
+
+    k0: int
+    first: int
+    stop: int
+
+
+def copy_steps(entries) -> Iterator[CopyRun | tuple[int, int, int]]:
+    """How ``stage_FQ`` copies the flat ``entries`` ((row, col) in order, as
+    :attr:`PanelPlan.f_entries`): a CopyRun for 3 or more consecutive diagonal entries
+    of consecutive states, else ``(k, row, col)``."""
+    k = 0
+    while k < len(entries):
+        r, c = entries[k]
+        run = k
+        while run < len(entries) and entries[run] == (r + run - k, r + run - k):
+            run += 1
+        if run - k >= 3:
+            yield CopyRun(k, r, r + run - k)
+            k = run
+            continue
+        yield (k, r, c)
+        k += 1
+
+
+@dataclass(frozen=True)
+class TransposeStep:
+    """One step of a panel row l of X F' (``FXTP[l][j]`` for F's row j), over the active
+    states in order.  ``kind`` ``"diag"``: the states ``first .. stop - 1`` (3 or more)
+    whose F row is their diagonal entry alone, at flat indices ``k0 + (j - first)``:
+    ``FXTP[l][j] = f[k0 + j - first] * XP[l][j]``, one loop; ``"zeros"``: the states
+    ``first .. stop - 1`` without a row of F (``FXTP[l][j] = 0``; a loop if 3 or more);
+    ``"row"``: state ``first`` with the groups ``recipe`` (:attr:`PanelPlan.recipe`)."""
+
+    kind: str
+    first: int
+    stop: int
+    k0: int = 0
+    recipe: tuple = ()
+
+
+def transpose_steps(plan: PanelPlan) -> Iterator[TransposeStep]:
+    """The steps of a panel row of X F' (``lyapunov``'s FXTP) for ``plan``."""
+    rows = sorted(plan.active())
+
+    def diag_k(i):
+        rec = plan.recipe.get(i)
+        if rec and len(rec) == 1 and len(rec[0]) == 1 and rec[0][0][0] == i:
+            return rec[0][0][1]
+        return None
+
+    a = 0
+    while a < len(rows):
+        i = rows[a]
+        k = diag_k(i)
+        b = a + 1
+        if k is not None:
+            while b < len(rows) and rows[b] == i + b - a and diag_k(rows[b]) == k + b - a:
+                b += 1
+            if b - a >= 3:
+                yield TransposeStep("diag", i, i + b - a, k)
+                a = b
+                continue
+            yield TransposeStep("row", i, i + 1, recipe=plan.recipe[i])
+            a += 1
+            continue
+        if not plan.recipe.get(i):
+            while b < len(rows) and rows[b] == i + b - a and not plan.recipe.get(rows[b]):
+                b += 1
+            yield TransposeStep("zeros", i, i + b - a)
+            a = b
+            continue
+        yield TransposeStep("row", i, i + 1, recipe=plan.recipe[i])
+        a += 1
