@@ -327,9 +327,12 @@ def _rk4_case(F0, F1, Q, E0, t0, t1, height=None, read=None):
     ref = E0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     first, rows, local = plan.tables()
     h = plan.max_rows
-    E0 = (E0 + E0.T) / 2  # exactly symmetric, as the programs' E at every step
+    E0 = (E0 + E0.T) / 2  # exactly symmetric
+    Ein = E0.copy()
+    if plan.upper:  # the panels read E's upper triangle: the updates' stale lower one is never read
+        Ein[np.tril_indices(n, -1)] = np.nan
     state = {"t": t0, "stages": {}}
-    env = {"N": n, "NPANEL": len(plan.panels), "E": E0.copy(), "pan_first": first, "pan_row": rows, "pan_local": local,
+    env = {"N": n, "NPANEL": len(plan.panels), "E": Ein, "pan_first": first, "pan_row": rows, "pan_local": local,
            "row_on": [1 if i in plan.active() else 0 for i in range(n)],
            **{a: np.zeros((h, n)) for a in ("XP", "KP", "FXP", "FXTP")},
            "nominal_at": lambda t, stage, a, b: None,
@@ -353,7 +356,13 @@ def _rk4_case(F0, F1, Q, E0, t0, t1, height=None, read=None):
             env["FXTP"][l] = acc + Qs[i] / 2
 
     env["lyapunov"] = lyapunov
+    env["EP"] = np.zeros((h, n))
     Machine(env).call(rk4_propagate(plan), t0=t0, t1=t1)
+    if plan.upper:  # the active rows come out whole, the upper triangle fresh; the rest of the lower one stale
+        out = env["E"]
+        assert not np.isnan(np.triu(out)).any() and not np.isnan(out[sorted(plan.active())]).any()
+        stale = np.isnan(out)
+        out[stale] = out.T[stale]  # the programs' mirror before a record
     np.testing.assert_allclose(env["E"], ref, rtol=1e-12, atol=1e-12)
     assert np.array_equal(env["E"], env["E"].T)  # every entry one sum FXP[i][j] + FXTP[i][j]: exactly symmetric
     return plan
@@ -389,6 +398,26 @@ def test_rk4_step_by_panels_of_components_and_runs():
     assert ((0, 3, 5), (1, 6)) == tuple(p for p in plan.panels if len(p) > 1 and p[1] != p[0] + 1)
     assert (10, 11, 12, 13) in plan.panels and (8,) in plan.panels and (9,) in plan.panels
     assert [s.rows for s in plan.segments if s.kind == "run"] == [(2,), (4,), (7,), (10, 11, 12, 13)]  # runs: consecutive states
+
+
+def test_rk4_step_by_panels_from_the_upper_triangle():
+    """Components {0, 1, 2} and {3, 4} and a run of Markov states 5..13 (panels of 4 rows), Q
+    between 6 and 7 (two panels of one state): no two panels interleave, so the step runs
+    them from the last back and reads E from its upper triangle, the lower one NaN here (as
+    the updates leave it stale)."""
+    rng = np.random.default_rng(11)
+    n = 14
+    F0, F1 = np.zeros((n, n)), np.zeros((n, n))
+    F0[:3, :3] = rng.normal(size=(3, 3))
+    F0[3:5, 3:5] = rng.normal(size=(2, 2))
+    F1[0, 2] = 0.3
+    for i in range(5, n):
+        F0[i, i] = -rng.uniform(0.01, 0.1)
+    Q = np.diag(rng.uniform(0.1, 1.0, size=n))
+    Q[6, 7] = Q[7, 6] = 0.05
+    G = rng.normal(size=(n, n))
+    plan = _rk4_case(F0, F1, Q, G @ G.T, 0.3, 0.45, height=4)
+    assert plan.upper and plan.panels == ((0, 1, 2), (3, 4), (5,), (6,), (7,), (8, 9, 10, 11), (12, 13))
 
 
 def test_rk4_step_visits_only_the_active_states():

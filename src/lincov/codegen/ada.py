@@ -388,7 +388,7 @@ def _panel_lines(m, plan) -> list[str]:
     if nq:
         out.append(f"{I1}QS : Matrix (1 .. 3, 1 .. {nq}) := (others => (others => 0.0));  --  Q at t0, tm, t1")
     out += [f"{I1}subtype Matrix_P is Matrix (1 .. Panel_Rows, 1 .. N);",
-            f"{I1}XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));"]
+            f"{I1}{'EP, ' if plan.upper else ''}XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));"]
     if not nf:
         out.append(f"{I1}pragma Warnings (Off, XP);  --  F = 0: f = Q, the stages write X but nothing reads it")
     out.append("")
@@ -516,7 +516,7 @@ _FIXED_NAMES = frozenset(w.lower() for w in re.findall(r"[A-Za-z][A-Za-z0-9_]*",
     Measurements_At R_Of V_Of A_Of S_Of Meas_Name Meas_Source Numerical_Failure Failed_T Failed_State N_Pair Pair_I Pair_J Context_Json N_Output_Records Output_At
     N_Cov_Records Covariance_At Covariance_Init Phase_Until Phase_Step Grid N_Grid Grid_Build N_Cov Cov_Step
     Write_Header Run Mission Mission_Simulation Lincov_Runtime
-    N_Panel Panel_Rows Pan_First Pan_Row Pan_Local Row_On FS QS Matrix_P XP KP FXP FXTP Stage_FQ Np Q0 R0 D""".split()
+    N_Panel Panel_Rows Pan_First Pan_Row Pan_Local Row_On FS QS Matrix_P EP XP KP FXP FXTP Stage_FQ Np Q0 R0 D""".split()
 )
 
 
@@ -1295,21 +1295,34 @@ def print_simulation_body(model: CodeModel, version: str = "") -> str:
             add(f"{I3}Orbit_Step (Orbit_{plat_id[k]}, T1 - T0);")
     add(f"{I3}Propagate (T0, T1);  --  leaves the nominal states, F and Q at T1")
     add(f"{I3}Measurements_At (T1);")
+    def sync(pad: str) -> None:
+        add(f"{pad}if Lower_Stale then  --  E <- symmetric again")
+        add(f"{pad}{INDENT}Mirror (E);")
+        add(f"{pad}{INDENT}Lower_Stale := False;")
+        add(f"{pad}end if;")
+
+    # stm reads all of E each step, and so does rk4 unless its panels read E's upper
+    # triangle (routines.rk4_propagate): then only the records need the mirror
+    lazy = bool(m.measurements) and m.integrator == "rk4" and plan.upper
     if m.measurements:
         add(f"{I3}Update_Flush;  --  the last block of the time")
-        add(f"{I3}if Lower_Stale then  --  E <- symmetric again")
-        add(f"{I4}Mirror (E);")
-        add(f"{I4}Lower_Stale := False;")
-        add(f"{I3}end if;")
+        if not lazy:
+            sync(I3)
     if every is None:
+        if lazy:
+            sync(I3)
         add(f"{I3}Output_At (T1);  --  every step")
     else:
         add(f"{I3}if K + 2 = N_Grid or else T1 >= Last_Out + {_num(every)} - Time_Tol then")
+        if lazy:
+            sync(I4)
         add(f"{I4}Output_At (T1);")
         add(f"{I4}Last_Out := T1;")
         add(f"{I3}end if;")
     if cs:
         add(f"{I3}while C <= N_Cov and then Cov_Step (C) = K + 1 loop")
+        if lazy:
+            sync(I4)
         add(f"{I4}Covariance_At (T1, K + 1);")
         add(f"{I4}C := C + 1;")
         add(f"{I3}end loop;")

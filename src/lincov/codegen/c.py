@@ -772,13 +772,17 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add(f"{INDENT}{INDENT}measurements_at(t1);")
     if m.measurements:
         add(f"{INDENT}{INDENT}update_flush(); /* the last block of the time */")
-    if m.measurements:
-        add(f"{INDENT}{INDENT}if (lower_stale) {{ mirror(E); lower_stale = 0; }} /* E <- symmetric again */")
+    # E <- symmetric again: stm reads all of E each step, and so does rk4 unless its panels
+    # read E's upper triangle (routines.rk4_propagate): then only the records need the mirror
+    sync = "if (lower_stale) { mirror(E); lower_stale = 0; } " if m.measurements else ""
+    if m.measurements and not (m.integrator == "rk4" and plan.upper):
+        add(f"{INDENT}{INDENT}{sync}/* E <- symmetric again */")
+        sync = ""
     if every is None:
-        add(f"{INDENT}{INDENT}output_at(t1); /* every step */")
+        add(f"{INDENT}{INDENT}{sync}output_at(t1); /* every step */")
     else:
-        add(f"{INDENT}{INDENT}if (k + 2 == n_grid || t1 >= last_out + {_num(every)} - TIME_TOL) {{ output_at(t1); last_out = t1; }}")
-    add(f"{INDENT}{INDENT}while (c < NCOV && cov_step[c] == k + 1) {{ covariance_at(t1, k + 1); ++c; }}")
+        add(f"{INDENT}{INDENT}if (k + 2 == n_grid || t1 >= last_out + {_num(every)} - TIME_TOL) {{ {sync}output_at(t1); last_out = t1; }}")
+    add(f"{INDENT}{INDENT}while (c < NCOV && cov_step[c] == k + 1) {{ {sync}covariance_at(t1, k + 1); ++c; }}")
     for p in m.platforms:
         if p.kind == "orbiter":
             add(f"{INDENT}{INDENT}orbit_advance(&orbit_{p.name});")
@@ -881,7 +885,8 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
         out.append("static const int row_on[N] = {" + ", ".join("1" if i in act else "0" for i in range(m.n)) + "};")
     out += [
         f"static double FS[3][{max(1, len(plan.f_entries))}], QS[3][{max(1, len(plan.q_entries))}]; /* F, Q at t0, tm, t1 */",
-        "static double XP[PANEL_ROWS][N], KP[PANEL_ROWS][N], FXP[PANEL_ROWS][N], FXTP[PANEL_ROWS][N];",
+        ("static double EP[PANEL_ROWS][N], " if plan.upper else "static double ")
+        + "XP[PANEL_ROWS][N], KP[PANEL_ROWS][N], FXP[PANEL_ROWS][N], FXTP[PANEL_ROWS][N];",
     ]
     out += _stage_lines(m, plan)
     I2, I3 = INDENT * 2, INDENT * 3

@@ -109,7 +109,12 @@ def rk4_propagate(plan) -> Function:
     By row panels (``plan``, :func:`lincov.codegen.sparsity.panel_plan`): F and Q at t0, tm
     and t1 are first copied (``stage_FQ``: their possibly non-zero entries), then each panel
     of rows (whole components of F's coupling graph, or runs of single states) goes through
-    all four stages at once, E's rows read once and written once: ``lyapunov(p, s)`` leaves
+    all four stages at once, E's rows read once and written once (whole rows: the visited
+    rows are symmetric again).  When the panels do not interleave (``plan.upper``) they run
+    from the last one back and read E's rows from its upper triangle, E[j][i] for j < i
+    (rows of later panels, not yet written): E may then come from the updates, which leave
+    the lower triangle stale, and the programs mirror it only where they read it, at output
+    and covariance times; else E must be symmetric on entry.  ``lyapunov(p, s)`` leaves
     FXP = the panel's rows of F X + Q/2 (rows of X in the panel) and FXTP = its rows of
     (F X + Q/2)' = X F' + Q/2 (X is exactly symmetric, so row i of X F' is row i of X times
     F'), with F and Q of stage copy s, from XP = the panel's rows of X; KP accumulates the
@@ -132,6 +137,9 @@ def rk4_propagate(plan) -> Function:
 
     def em():  # the entry of E: state row r
         return Ref("E", (ix(r), ix(J)))
+
+    def ep():  # E's entry as the stages read it: the panel's copy (from the upper triangle) or E
+        return pm("EP") if plan.upper else em()
 
     def rows(*body, every: bool = False) -> For:
         """``body`` at the panel's rows (l local, r the state) and at their columns: every
@@ -161,15 +169,24 @@ def rk4_propagate(plan) -> Function:
         mirror = (Comment("E[i][j] = E[j][i] in the rows of the inactive states (f is symmetric: the same numbers)"),
                   *(For(I, ix(a), ix(b), tuple(For(J, ix(c), ix(d), (Assign(Ref("E", (ix(I), ix(J))), Ref("E", (ix(J), ix(I)))),))
                                                for c, d in runs)) for a, b in rest))
+    if plan.upper:
+        load = (Comment("EP = XP = the panel's rows of E from its upper triangle (the updates leave the lower one"),
+                Comment("stale; the panels after this one, lower rows, have not written theirs yet), every column"),
+                For(q, ix(Lookup("pan_first", ix(p))), ix(Lookup("pan_first", ix(p) + 1)), (
+                    SetIndex(l, ix(Lookup("pan_local", ix(q)))), SetIndex(r, ix(Lookup("pan_row", ix(q)))),
+                    For(J, ix(0), ix(r), (Assign(ep(), Ref("E", (ix(J), ix(r)))), Assign(pm("XP"), ep()))),
+                    For(J, ix(r), N, (Assign(ep(), em()), Assign(pm("XP"), ep()))))))
+    else:
+        load = (Comment("XP = the panel's rows of E (at every column: where f = 0, X stays E)"),
+                rows(Assign(pm("XP"), em()), every=True))
     panel = (
-        Comment("XP = the panel's rows of E (at every column: where f = 0, X stays E)"),
-        rows(Assign(pm("XP"), em()), every=True),
-        *stage(0, "k1", Assign(pm("KP"), k), Assign(pm("XP"), Bin("+", em(), Bin("*", h, k)))),
+        *load,
+        *stage(0, "k1", Assign(pm("KP"), k), Assign(pm("XP"), Bin("+", ep(), Bin("*", h, k)))),
         *stage(1, "k2", Assign(pm("KP"), Bin("+", pm("KP"), Bin("*", Lit(2.0), k))),
-               Assign(pm("XP"), Bin("+", em(), Bin("*", h, k)))),
+               Assign(pm("XP"), Bin("+", ep(), Bin("*", h, k)))),
         *stage(1, "k3", Assign(pm("KP"), Bin("+", pm("KP"), Bin("*", Lit(2.0), k))),
-               Assign(pm("XP"), Bin("+", em(), Bin("*", dt, k)))),
-        *stage(2, "k4", Assign(em(), Bin("+", em(), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", pm("KP"), k))))),
+               Assign(pm("XP"), Bin("+", ep(), Bin("*", dt, k)))),
+        *stage(2, "k4", Assign(em(), Bin("+", ep(), Bin("*", Bin("/", dt, Lit(6.0)), Bin("+", pm("KP"), k))))),
     )
     locals_ = (Local("dt", "real", Bin("-", t1, t0), constant=True), Local("h", "real", Bin("/", dt, Lit(2.0)), constant=True),
                Local("tm", "real", Bin("*", Lit(0.5), Bin("+", t0, t1)), constant=True), Local("k", "real"),
@@ -178,7 +195,7 @@ def rk4_propagate(plan) -> Function:
         "propagate", (Param("t0", "real"), Param("t1", "real")), None, locals_,
         (Comment("the possibly non-zero entries of F and Q at t0, tm and t1 (stage copies 0, 1, 2)"),
          Call("stage_FQ", (Int(0),)), *nominal, Call("stage_FQ", (Int(1),)), *final, Call("stage_FQ", (Int(2),)),
-         For(p, ix(0), ix(Count("NPANEL")), panel),
+         For(p, ix(0), ix(Count("NPANEL")), panel, reverse=plan.upper),
          *mirror),
         comment)
 

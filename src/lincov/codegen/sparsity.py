@@ -189,6 +189,15 @@ class PanelPlan:
     panels: tuple[tuple[int, ...], ...]
     segments: tuple[Segment, ...]
 
+    @property
+    def upper(self) -> bool:
+        """True when no two panels interleave (each panel's rows lie above every row of the
+        panels after it, or below): then the step, running the panels from the last one
+        back, reads E's rows from its upper triangle (E[j][i] for j < i, never written
+        before it is read), so the updates' stale lower triangle needs no mirror first."""
+        spans = sorted((min(p), max(p)) for p in self.panels)
+        return all(a[1] < b[0] for a, b in zip(spans, spans[1:]))
+
     def tables(self, base: int = 0) -> tuple[list[int], list[int], list[int]]:
         """``(pan_first, pan_row, pan_local)``: the positions of panel p's rows are
         ``pan_first[p] .. pan_first[p + 1] - 1``; at position q, ``pan_row[q]`` is the

@@ -149,7 +149,7 @@ static const int pan_first[2] = {0, 2};
 static const int pan_row[2] = {0, 1};
 static const int pan_local[2] = {0, 1};
 static double FS[3][1], QS[3][1]; /* F, Q at t0, tm, t1 */
-static double XP[PANEL_ROWS][N], KP[PANEL_ROWS][N], FXP[PANEL_ROWS][N], FXTP[PANEL_ROWS][N];
+static double EP[PANEL_ROWS][N], XP[PANEL_ROWS][N], KP[PANEL_ROWS][N], FXP[PANEL_ROWS][N], FXTP[PANEL_ROWS][N];
 /* the possibly non-zero entries of F and Q (upper triangle) into stage copy s of the rk4 step */
 static void stage_FQ(int s)
 {
@@ -205,13 +205,20 @@ static void propagate(double t0, double t1)
     nominal_at(t1, 2, t0, t1);
     dynamics_at(t1);
     stage_FQ(2);
-    for (p = 0; p < NPANEL; ++p) {
-        /* XP = the panel's rows of E (at every column: where f = 0, X stays E) */
+    for (p = NPANEL - 1; p >= 0; --p) {
+        /* EP = XP = the panel's rows of E from its upper triangle (the updates leave the lower one */
+        /* stale; the panels after this one, lower rows, have not written theirs yet), every column */
         for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
             l = pan_local[q];
             r = pan_row[q];
-            for (j = 0; j < N; ++j)
-                XP[l][j] = E[r][j];
+            for (j = 0; j < r; ++j) {
+                EP[l][j] = E[j][r];
+                XP[l][j] = EP[l][j];
+            }
+            for (j = r; j < N; ++j) {
+                EP[l][j] = E[r][j];
+                XP[l][j] = EP[l][j];
+            }
         }
         lyapunov(p, 0); /* k1 */
         for (q = pan_first[p]; q < pan_first[p + 1]; ++q) {
@@ -220,7 +227,7 @@ static void propagate(double t0, double t1)
             for (j = 0; j < N; ++j) {
                 k = FXP[l][j] + FXTP[l][j];
                 KP[l][j] = k;
-                XP[l][j] = E[r][j] + h * k;
+                XP[l][j] = EP[l][j] + h * k;
             }
         }
         lyapunov(p, 1); /* k2 */
@@ -230,7 +237,7 @@ static void propagate(double t0, double t1)
             for (j = 0; j < N; ++j) {
                 k = FXP[l][j] + FXTP[l][j];
                 KP[l][j] += 2.0 * k;
-                XP[l][j] = E[r][j] + h * k;
+                XP[l][j] = EP[l][j] + h * k;
             }
         }
         lyapunov(p, 1); /* k3 */
@@ -240,7 +247,7 @@ static void propagate(double t0, double t1)
             for (j = 0; j < N; ++j) {
                 k = FXP[l][j] + FXTP[l][j];
                 KP[l][j] += 2.0 * k;
-                XP[l][j] = E[r][j] + dt * k;
+                XP[l][j] = EP[l][j] + dt * k;
             }
         }
         lyapunov(p, 2); /* k4 */
@@ -249,7 +256,7 @@ static void propagate(double t0, double t1)
             r = pan_row[q];
             for (j = 0; j < N; ++j) {
                 k = FXP[l][j] + FXTP[l][j];
-                E[r][j] += dt / 6.0 * (KP[l][j] + k);
+                E[r][j] = EP[l][j] + dt / 6.0 * (KP[l][j] + k);
             }
         }
     }
@@ -834,9 +841,8 @@ int main(int argc, char **argv)
         propagate(t0, t1); /* leaves the nominal states, F and Q at t1 */
         measurements_at(t1);
         update_flush(); /* the last block of the time */
-        if (lower_stale) { mirror(E); lower_stale = 0; } /* E <- symmetric again */
-        output_at(t1); /* every step */
-        while (c < NCOV && cov_step[c] == k + 1) { covariance_at(t1, k + 1); ++c; }
+        if (lower_stale) { mirror(E); lower_stale = 0; } output_at(t1); /* every step */
+        while (c < NCOV && cov_step[c] == k + 1) { if (lower_stale) { mirror(E); lower_stale = 0; } covariance_at(t1, k + 1); ++c; }
         if ((k + 1) % report == 0) { fprintf(stderr, "progress %.4f\n", (double)(k + 1) / (double)(n_grid - 1)); fflush(stderr); }
     }
     (void)last_out;

@@ -92,7 +92,7 @@ package body Mission_Simulation is
    FS : Matrix (1 .. 3, 1 .. 1) := (others => (others => 0.0));  --  F at t0, tm, t1
    QS : Matrix (1 .. 3, 1 .. 1) := (others => (others => 0.0));  --  Q at t0, tm, t1
    subtype Matrix_P is Matrix (1 .. Panel_Rows, 1 .. N);
-   XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));
+   EP, XP, KP, FXP, FXTP : Matrix_P := (others => (others => 0.0));
 
    --  the possibly non-zero entries of F and Q (upper triangle) into stage copy S of the rk4 step
    procedure Stage_FQ (S : Natural) is
@@ -149,13 +149,19 @@ package body Mission_Simulation is
       Nominal_At (T1, 2, T0, T1);
       Dynamics_At (T1);
       Stage_FQ (2);
-      for P in 1 .. N_Panel loop
-         --  XP = the panel's rows of E (at every column: where f = 0, X stays E)
+      for P in reverse 1 .. N_Panel loop
+         --  EP = XP = the panel's rows of E from its upper triangle (the updates leave the lower one
+         --  stale; the panels after this one, lower rows, have not written theirs yet), every column
          for Q in Pan_First (P) .. Pan_First (P + 1) - 1 loop
             L := Pan_Local (Q);
             R := Pan_Row (Q);
-            for J in 1 .. N loop
-               XP (L, J) := E (R, J);
+            for J in 1 .. R - 1 loop
+               EP (L, J) := E (J, R);
+               XP (L, J) := EP (L, J);
+            end loop;
+            for J in R .. N loop
+               EP (L, J) := E (R, J);
+               XP (L, J) := EP (L, J);
             end loop;
          end loop;
          Lyapunov (P, 0);  --  k1
@@ -165,7 +171,7 @@ package body Mission_Simulation is
             for J in 1 .. N loop
                K := FXP (L, J) + FXTP (L, J);
                KP (L, J) := K;
-               XP (L, J) := E (R, J) + H * K;
+               XP (L, J) := EP (L, J) + H * K;
             end loop;
          end loop;
          Lyapunov (P, 1);  --  k2
@@ -175,7 +181,7 @@ package body Mission_Simulation is
             for J in 1 .. N loop
                K := FXP (L, J) + FXTP (L, J);
                KP (L, J) := KP (L, J) + 2.0 * K;
-               XP (L, J) := E (R, J) + H * K;
+               XP (L, J) := EP (L, J) + H * K;
             end loop;
          end loop;
          Lyapunov (P, 1);  --  k3
@@ -185,7 +191,7 @@ package body Mission_Simulation is
             for J in 1 .. N loop
                K := FXP (L, J) + FXTP (L, J);
                KP (L, J) := KP (L, J) + 2.0 * K;
-               XP (L, J) := E (R, J) + Dt * K;
+               XP (L, J) := EP (L, J) + Dt * K;
             end loop;
          end loop;
          Lyapunov (P, 2);  --  k4
@@ -194,7 +200,7 @@ package body Mission_Simulation is
             R := Pan_Row (Q);
             for J in 1 .. N loop
                K := FXP (L, J) + FXTP (L, J);
-               E (R, J) := E (R, J) + Dt / 6.0 * (KP (L, J) + K);
+               E (R, J) := EP (L, J) + Dt / 6.0 * (KP (L, J) + K);
             end loop;
          end loop;
       end loop;
@@ -617,6 +623,10 @@ package body Mission_Simulation is
          end if;
          Output_At (T1);  --  every step
          while C <= N_Cov and then Cov_Step (C) = K + 1 loop
+            if Lower_Stale then  --  E <- symmetric again
+               Mirror (E);
+               Lower_Stale := False;
+            end if;
             Covariance_At (T1, K + 1);
             C := C + 1;
          end loop;
