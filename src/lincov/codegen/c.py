@@ -447,7 +447,17 @@ def print_program(model: CodeModel, version: str = "") -> str:
     add("/* ---- covariance propagation over one step (SEMANTICS.md); every step below is")
     add(" * elementwise on symmetric matrices, so E stays exactly symmetric ---- */")
     if m.integrator == "rk4":
+        guard = plan.upper and bool(plan.panels)
+        if guard:  # E[j][r] for j < r, r = pan_row[q]: GCC cannot see that the table's states are < N
+            add("#if defined(__GNUC__)")
+            add("#pragma GCC diagnostic push")
+            add("#pragma GCC diagnostic ignored \"-Warray-bounds\"")
+            add("#endif")
         L.extend(_STATEMENTS.function(rk4_propagate(plan)))
+        if guard:
+            add("#if defined(__GNUC__)")
+            add("#pragma GCC diagnostic pop")
+            add("#endif")
     else:
         comps = m.F_components
         comp_of, first, members = component_tables(n, comps)

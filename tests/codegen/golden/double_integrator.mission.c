@@ -185,6 +185,10 @@ static void lyapunov(int p, int s)
 
 /* ---- covariance propagation over one step (SEMANTICS.md); every step below is
  * elementwise on symmetric matrices, so E stays exactly symmetric ---- */
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
 /* rk4: k1 = f(t, E), k2 = f(t+dt/2, E + dt/2 k1), k3 = f(t+dt/2, E + dt/2 k2), k4 = f(t+dt, E + dt k3),
  * E <- E + dt/6 (k1 + 2 k2 + 2 k3 + k4) (thesis figure 4-23); F, Q at t are current on entry;
  * f = FX + FXT (lyapunov), by row panels that carry all four stages (E read and written once) */
@@ -261,6 +265,9 @@ static void propagate(double t0, double t1)
         }
     }
 }
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 /* lincov C runtime, rank_k.c: the rank-k product of a blocked update and of the PSD check's
  * Cholesky factorization; needs N.  Pasted into every mission.c by lincov/codegen/c.py (the program
