@@ -12,6 +12,10 @@ bit-identical products):
 * :func:`active_runs` - the states whose rows of F or Q are not all zero, as runs
   of consecutive indices: the RK4 derivative F X + X F' + Q is zero outside their
   rows and columns, so the ``rk4`` step works on those entries only;
+* :func:`panel_plan` - the row panels of the ``rk4`` step (components of F's
+  coupling graph, runs of single states), the flat stage copies of F and Q, and
+  :func:`copy_steps` / :func:`transpose_steps`, how the printers lay out the
+  copies and the rows of X F';
 * :func:`component_tables` - the lookup tables through which the ``stm``
   propagation multiplies only the diagonal blocks of Phi (the components of
   F's coupling graph, :func:`lincov.model.structure.components`).
@@ -120,13 +124,6 @@ def inactive_runs(n: int, runs) -> tuple[tuple[int, int], ...]:
     return tuple(out)
 
 
-def inactive_read(model, runs) -> bool:
-    """True when F has a non-zero column of a state outside ``runs`` (as
-    :func:`active_runs`): F X then reads rows of X that the derivative never changes."""
-    active = {i for a, b in runs for i in range(a, b)}
-    return any(c not in active for pb in model.F_product for r in pb.rows for c in r.cols)
-
-
 def component_tables(n: int, comps, base: int = 0) -> tuple[list[int], list[int], list[int]]:
     """``(comp_of, first, members)`` for the components ``comps`` of 0..n-1,
     indices counted from ``base`` (0 in C, 1 in Ada): ``comp_of[i]`` is the
@@ -227,8 +224,9 @@ def panel_plan(n: int, product, q_blocks, components, height: int | None = None)
     """The row panels of the rk4 step for F's ProductBlocks ``product``, Q's MatrixBlocks
     ``q_blocks`` (upper entries) and F's coupling components ``components``.
 
-    The stages visit the active rows (:func:`active_runs`), or every row when F reads an
-    inactive state (:func:`inactive_read`; its rows then at the active columns only).
+    The stages visit the active rows (:func:`active_runs`), or every row when F has a
+    non-zero column of an inactive state, so that F X reads rows of X the derivative never
+    changes (``inactive_read``; the inactive rows then at the active columns only).
     Every row of F X lies in its component's rows, every row of X F' = (F X)' is a row of
     X times F' (X is exactly symmetric): a panel of whole components carries all four
     stages."""
