@@ -61,6 +61,23 @@ def test_a_compiler_that_refuses_the_native_flags_builds_with_the_portable_ones(
 
 
 @needs_cc
+def test_a_program_that_fails_with_accepted_native_flags_is_an_error(tmp_path, monkeypatch):
+    """The portable build stands in only for flags the compiler refuses (asked with a trivial
+    unit): a generated program that does not compile with native flags the compiler takes is
+    a BackendError, so a warning that only the native build raises (-Werror) cannot hide
+    behind a slower portable program.  Here a define stands for the native flags and the
+    program refuses to compile under it."""
+    marker = ("-O3", "-march=native", "-DLINCOV_TEST_NATIVE_BUILD")
+    monkeypatch.setattr(program, "cache_dir", lambda: tmp_path)
+    monkeypatch.setattr(program, "NATIVE_CFLAGS", marker)
+    files = program.generate(P.gauss_markov())
+    files = {**files, "mission.c": "#ifdef LINCOV_TEST_NATIVE_BUILD\n#error native flags\n#endif\n" + files["mission.c"]}
+    with pytest.raises(program.BackendError, match="native flags"):
+        program.compile_cached(files, (*program.CFLAGS, *marker, "-ffp-contract=off"))
+    assert run_and_read(program.compile_cached(files, program.CFLAGS)).complete  # the same program, portable
+
+
+@needs_cc
 def test_the_native_build_is_cached_per_cpu(tmp_path, monkeypatch):
     """A cache shared by machines with different CPUs never runs another CPU's -march=native build."""
     monkeypatch.setattr(program, "cache_dir", lambda: tmp_path)

@@ -23,7 +23,7 @@ from lincov.codegen.build import (
     version,
 )
 from lincov.codegen.model import build as build_model
-from lincov.codegen.program import NATIVE_CFLAGS, native_tag
+from lincov.codegen.program import NATIVE_CFLAGS, native_tag, portable_flags
 from lincov.model.problem import Problem
 
 GNATFLAGS = ada_printer.GNATFLAGS
@@ -66,17 +66,12 @@ def compile_cached_ada(files: dict[str, str], flags: tuple[str, ...] = GNATFLAGS
     """Compile ``files`` with gnatmake into the cache, once per sha256 of the
     sources and flags; returns the directory holding ``mission`` and the
     trajectory files.  BackendError when GNAT is missing or the build fails.
-    A GNAT that refuses the native flags (``NATIVE_CFLAGS``: another CPU family)
-    builds with the others, as the C build does."""
+    A GNAT that refuses the native flags (``NATIVE_CFLAGS``: another CPU family;
+    :func:`lincov.codegen.program.native_flags_accepted`) builds with the others,
+    as the C build does; any other failure is a BackendError."""
     if not gnat_available():
         raise BackendError(MISSING, 2)
-    try:
-        return _compile_cached_ada(files, flags)
-    except BackendError:
-        portable = tuple(f for f in flags if f not in NATIVE_CFLAGS)
-        if portable == tuple(flags):
-            raise
-        return _compile_cached_ada(files, portable)
+    return _compile_cached_ada(files, portable_flags(flags, "gnatmake"))
 
 
 def _compile_cached_ada(files: dict[str, str], flags: tuple[str, ...]) -> Path:

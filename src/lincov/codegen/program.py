@@ -111,23 +111,56 @@ def native_tag() -> str:
 _NATIVE: dict[str, str] = {}
 
 
+_ACCEPTED: dict[tuple, bool] = {}
+
+#: the smallest unit each compiler builds, to ask it whether it takes the native flags
+_PROBES = {"cc": ("probe.c", "int lincov_probe;\n"),
+           "gnatmake": ("probe.adb", "procedure Probe is\nbegin\n   null;\nend Probe;\n")}
+
+
+def native_flags_accepted(compiler: str) -> bool:
+    """Whether ``compiler`` (``cc`` or ``gnatmake``) compiles a trivial unit with
+    :data:`NATIVE_CFLAGS` (another CPU family or an older compiler may refuse
+    ``-march=native`` or ``-mprefer-vector-width``); asked once a process.  Only
+    a refusal makes the run builds portable: a generated program that fails to
+    compile with flags its compiler takes is an error, never hidden."""
+    import tempfile
+
+    key = (compiler, NATIVE_CFLAGS)
+    if key not in _ACCEPTED:
+        name, text = _PROBES[compiler]
+        with tempfile.TemporaryDirectory(prefix="lincov-probe-") as tmp:
+            (Path(tmp) / name).write_text(text, encoding="utf-8")
+            cmd = ([compiler, "-c", *NATIVE_CFLAGS, "-Werror", name] if compiler == "cc"
+                   else [compiler, "-q", "-c", *NATIVE_CFLAGS, name])
+            try:
+                ok = subprocess.run(cmd, cwd=tmp, capture_output=True, timeout=120).returncode == 0
+            except (OSError, subprocess.SubprocessError):
+                ok = False
+        _ACCEPTED[key] = ok
+    return _ACCEPTED[key]
+
+
+def portable_flags(flags, compiler: str) -> tuple[str, ...]:
+    """``flags`` without :data:`NATIVE_CFLAGS` when ``compiler`` refuses them."""
+    flags = tuple(flags)
+    if "-march=native" in flags and not native_flags_accepted(compiler):
+        return tuple(f for f in flags if f not in NATIVE_CFLAGS)
+    return flags
+
+
 def compile_cached(files: dict[str, str], cflags: tuple[str, ...] = RUN_CFLAGS, tag: str = "c") -> Path:
     """Compile ``files`` (with ``mission.c``) into the cache, once per sha256 of
     the sources and flags (and of the CPU, for ``-march=native``); returns the
     directory holding ``mission`` and the trajectory files.  A compiler that
-    refuses ``-march=native`` gets the portable CFLAGS."""
+    refuses the native flags (:func:`native_flags_accepted`) gets the portable
+    CFLAGS; any other failure is a BackendError."""
     native = "-march=native" in cflags
     key = sources_hash(files, (*cflags, native_tag()) if native else cflags)
-    cmd = ["cc", *cflags, "-o", "mission", "mission.c", "-lm"]
 
     def compile_in(work: Path) -> None:
-        try:
-            compile_command(cmd, work, "the generated program")
-        except BackendError:
-            if not native:
-                raise
-            portable = [c for c in cmd if c not in NATIVE_CFLAGS]
-            compile_command(portable, work, "the generated program")
+        flags = portable_flags(cflags, "cc")
+        compile_command(["cc", *flags, "-o", "mission", "mission.c", "-lm"], work, "the generated program")
 
     return build_cached(cache_dir() / tag / key, "mission", "build-", files, compile_in)
 
