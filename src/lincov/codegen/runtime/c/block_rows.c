@@ -20,11 +20,14 @@ static void rows_times(double (*Y)[N], int row, double (*X)[N], const int *idx, 
 static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int ldc, double (*X)[N], int lower)
 {
     const int full = N - N % 32;
-    int r, j, k, m, rr, mp;
-    for (r = 0; r + 4 <= rows; r += 4) {
+    int r, j, m, rr, mp;
+    r = 0;
+#if N >= 32 /* (else no whole tile: no tiles, whose dead code compilers warn about) */
+    for (; r + 4 <= rows; r += 4) {
         mp = lower && r + 4 < p ? r + 4 : p;
         for (j = 0; j < full; j += 32) {
             double s[4][32];
+            int k;
             for (rr = 0; rr < 4; ++rr)
                 for (k = 0; k < 32; ++k) s[rr][k] = 0.0;
             for (m = 0; m < mp; ++m)
@@ -36,6 +39,7 @@ static void rows_combine(double (*Y)[N], int rows, int p, const double *C, int l
                 for (k = 0; k < 32; ++k) Y[r + rr][j + k] = s[rr][k];
         }
     }
+#endif
     for (rr = 0; rr < rows; ++rr) {
         mp = lower && rr + 1 < p ? rr + 1 : p;
         for (j = rr < r ? full : 0; j < N; ++j) {

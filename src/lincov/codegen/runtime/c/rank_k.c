@@ -25,6 +25,7 @@ static void rank_k_row(double (*A)[N], int p, double (*G)[N], double (*M)[N], in
         if (t) A[j][i] = s;
     }
 }
+#if N >= 8 /* (with fewer states there is no whole group: no tiles, whose dead code compilers warn about) */
 #if defined(__GNUC__) && (defined(__AVX__) || defined(__aarch64__))
 /* eight doubles, at any address of a double, that may alias them; and four */
 typedef double rank_k_vec __attribute__((vector_size(64), aligned(8), may_alias));
@@ -124,16 +125,21 @@ static void rank_k_tile(double (*A)[N], int p, double (*G)[N], double (*M)[N], i
     for (g = 0; g < 4; ++g) rank_k_group(A, p, G, M, i, j + 8 * g, g >= tg);
 }
 #endif
+#endif
 static void rank_k_rows(double (*A)[N], int p, double (*G)[N], double (*M)[N], int i0, int n, int t)
 {
     const int full = n - n % 8; /* columns in whole groups */
-    int i, j, r, b;
-    for (i = i0; i + 4 <= full; i += 4) {
+    int i, j, b;
+    i = i0;
+#if N >= 8
+    for (; i + 4 <= full; i += 4) {
         const int d = i - i % 8; /* the first column of these rows' square */
+        int r;
         for (j = d; j + 32 <= full; j += 32) rank_k_tile(A, p, G, M, i, j, !t ? 4 : (j == d ? 1 : 0));
         for (; j < full; j += 8) rank_k_group(A, p, G, M, i, j, t && j != d);
         for (r = 0; r < 4; ++r) rank_k_row(A, p, G, M, i + r, full, n, t);
     }
+#endif
     for (; i < n; ++i) rank_k_row(A, p, G, M, i, t ? full : i, n, 0); /* i >= full: inside the last square */
     if (t == 2) /* each square's lower triangle := its upper one */
         for (b = i0 - i0 % 8; b < n; b += 8)
