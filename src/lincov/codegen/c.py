@@ -898,16 +898,19 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
     for sg in segs:
         lines, qlines = [], []
         if sg.kind == "block":
+            # one loop over the columns for all of the block's rows (each entry's sums as before:
+            # one pass over j, and one loop for the compiler to vectorize, not one per row)
             loc = {i: l for l, i in enumerate(sg.rows)}
+            body = []
             for l, i in enumerate(sg.rows):
                 rec = plan.recipe.get(i)
                 if not rec:
-                    lines.append(f"{I2}for (j = 0; j < N; ++j) FXP[{l}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+                    body.append(f"{I3}FXP[{l}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
                 for g, group in enumerate(rec or ()):
-                    lines.append(f"{I2}for (j = 0; j < N; ++j) FXP[{l}][j] {'+=' if g else '='} "
-                                 f"{prods(group, lambda c: loc[c], lambda c: 'j')};")
+                    body.append(f"{I3}FXP[{l}][j] {'+=' if g else '='} {prods(group, lambda c: loc[c], lambda c: 'j')};")
                 for c, k in plan.q_terms.get(i, ()):
                     qlines.append(f"{I2}FXP[{l}][{c}] += 0.5 * q[{k}]; FXTP[{l}][{c}] += 0.5 * q[{k}];")
+            lines += [f"{I2}for (j = 0; j < N; ++j) {{", *body, f"{I2}}}"]
         else:
             a = sg.rows[0]
             if sg.f0 is None:

@@ -158,8 +158,10 @@ static void lyapunov(int p, int s)
     (void)q0;
     /* FXP = F X: the panel's rows of F read only its rows of X */
     if (p < 1) { /* cart.x..cart.xdot */
-        for (j = 0; j < N; ++j) FXP[0][j] = f[0] * XP[1][j];
-        for (j = 0; j < N; ++j) FXP[1][j] = 0.0; /* cart.xdot: no row in F */
+        for (j = 0; j < N; ++j) {
+            FXP[0][j] = f[0] * XP[1][j];
+            FXP[1][j] = 0.0; /* cart.xdot: no row in F */
+        }
     }
     /* FXTP = X F': row l of X times every row of F */
     for (l = 0; l < np; ++l) {
