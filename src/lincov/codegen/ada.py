@@ -463,7 +463,8 @@ def _panel_lines(m, plan) -> list[str]:
             name = f"{ada_comment(m.state_names[sg.rows[0]])}..{ada_comment(m.state_names[sg.rows[-1]])}"
             res.append(f"{I2}{'elsif' if res else 'if'} {cond} then  --  {name}")
             res += lines
-            covered = hi
+            if lo == covered:  # (a condition from lo > covered leaves the panels covered .. lo - 1 open)
+                covered = hi
         if res:
             res.append(f"{I2}end if;")
         return res

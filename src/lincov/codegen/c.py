@@ -893,24 +893,31 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
     def prods(group, xrow, col) -> str:
         return " + ".join(f"f[{k}] * XP[{xrow(c)}][{col(c)}]" for c, k in group)
 
-    fx: list[list[str]] = []  # per segment
+    fx: list[list[str]] = []  # per segment (the blocks' code is printed once per shape, below)
     qx: list[list[str]] = []
+    shapes: dict[tuple, int] = {}  # a block's loop, its F entries counted from its first: shape id
+    pan_shape, pan_fbase = [-1] * len(plan.panels), [0] * len(plan.panels)
     for sg in segs:
         lines, qlines = [], []
         if sg.kind == "block":
             # one loop over the columns for all of the block's rows (each entry's sums as before:
-            # one pass over j, and one loop for the compiler to vectorize, not one per row)
+            # one pass over j, and one loop for the compiler to vectorize, not one per row); the
+            # blocks of one shape (the orbiters of a constellation) share it, with g = f + their
+            # first F entry: source and compilation that grow with the shapes, not the platforms
             loc = {i: l for l, i in enumerate(sg.rows)}
+            k0 = min((k for i in sg.rows for group in plan.recipe.get(i, ()) for _, k in group), default=0)
             body = []
             for l, i in enumerate(sg.rows):
                 rec = plan.recipe.get(i)
                 if not rec:
-                    body.append(f"{I3}FXP[{l}][j] = 0.0; /* {c_comment(m.state_names[i])}: no row in F */")
+                    body.append(f"{I3}FXP[{l}][j] = 0.0; /* no row in F */")
                 for g, group in enumerate(rec or ()):
-                    body.append(f"{I3}FXP[{l}][j] {'+=' if g else '='} {prods(group, lambda c: loc[c], lambda c: 'j')};")
+                    terms = " + ".join(f"g[{k - k0}] * XP[{loc[c]}][j]" for c, k in group)
+                    body.append(f"{I3}FXP[{l}][j] {'+=' if g else '='} {terms};")
                 for c, k in plan.q_terms.get(i, ()):
                     qlines.append(f"{I2}FXP[{l}][{c}] += 0.5 * q[{k}]; FXTP[{l}][{c}] += 0.5 * q[{k}];")
-            lines += [f"{I2}for (j = 0; j < N; ++j) {{", *body, f"{I2}}}"]
+            pan_shape[sg.panels[0]] = shapes.setdefault(tuple(body), len(shapes))
+            pan_fbase[sg.panels[0]] = k0
         else:
             a = sg.rows[0]
             if sg.f0 is None:
@@ -942,7 +949,8 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
             cond = f"p < {hi}" if lo == covered else f"p >= {lo} && p < {hi}"
             res.append(f"{INDENT}{'} else if' if res else 'if'} ({cond}) {{ /* {name} */")
             res += lines
-            covered = hi
+            if lo == covered:  # (a condition from lo > covered leaves the panels covered .. lo - 1 open)
+                covered = hi
         if res:
             res.append(f"{INDENT}}}")
         return res
@@ -962,7 +970,17 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
     body = ["/* FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel p, from XP = its rows of X,",
             " * with F and Q of stage copy s (FXTP's inactive columns stay zero) */",
             "static void lyapunov(int p, int s)", "{"]
-    inner = [f"{INDENT}/* FXP = F X: the panel's rows of F read only its rows of X */", *chain(fx),
+    by_shape = []
+    if shapes:
+        by_shape.append(f"{INDENT}switch (pan_shape[p]) {{ /* the components, by shape */")
+        for body_lines, sid in shapes.items():
+            g = [f"{I2}const double *g = f + pan_fbase[p];"] if any("g[" in b for b in body_lines) else []
+            by_shape += [f"{INDENT}case {sid}: {{", *g,
+                         f"{I2}for (j = 0; j < N; ++j) {{", *body_lines, f"{I2}}}", f"{I2}break;", f"{INDENT}}}"]
+        by_shape += [f"{INDENT}default: break; /* a run of single states */", f"{INDENT}}}"]
+        out += ["static const int pan_shape[NPANEL] = {" + ", ".join(map(str, pan_shape)) + "}; /* -1: a run */",
+                "static const int pan_fbase[NPANEL] = {" + ", ".join(map(str, pan_fbase)) + "}; /* a block's first F entry */"]
+    inner = [f"{INDENT}/* FXP = F X: the panel's rows of F read only its rows of X */", *by_shape, *chain(fx),
              f"{INDENT}/* FXTP = X F': row l of X times every row of F */",
              f"{INDENT}for (l = 0; l < np; ++l) {{", *fxt, f"{INDENT}}}",
              f"{INDENT}/* + Q/2 on both */", *chain(qx)]

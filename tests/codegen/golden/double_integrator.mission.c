@@ -148,6 +148,8 @@ static void stage_FQ(int s)
     f[0] = F[0][1];
     q[0] = Q[1][1];
 }
+static const int pan_shape[NPANEL] = {0}; /* -1: a run */
+static const int pan_fbase[NPANEL] = {0}; /* a block's first F entry */
 /* FXP = rows of F X + Q/2 and FXTP = rows of X F' + Q/2 of panel p, from XP = its rows of X,
  * with F and Q of stage copy s (FXTP's inactive columns stay zero) */
 static void lyapunov(int p, int s)
@@ -157,11 +159,16 @@ static void lyapunov(int p, int s)
     int l, j;
     (void)q0;
     /* FXP = F X: the panel's rows of F read only its rows of X */
-    if (p < 1) { /* cart.x..cart.xdot */
+    switch (pan_shape[p]) { /* the components, by shape */
+    case 0: {
+        const double *g = f + pan_fbase[p];
         for (j = 0; j < N; ++j) {
-            FXP[0][j] = f[0] * XP[1][j];
-            FXP[1][j] = 0.0; /* cart.xdot: no row in F */
+            FXP[0][j] = g[0] * XP[1][j];
+            FXP[1][j] = 0.0; /* no row in F */
         }
+        break;
+    }
+    default: break; /* a run of single states */
     }
     /* FXTP = X F': row l of X times every row of F */
     for (l = 0; l < np; ++l) {
