@@ -955,9 +955,43 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
             res.append(f"{INDENT}}}")
         return res
 
-    # FXT: every row j of F applied to row l of X (runs of diagonal rows as one loop)
+    # FXT: every row j of F applied to row l of X (runs of diagonal rows as one loop).  The rows
+    # of contiguous, wholly active components of one shape are one loop over those components
+    # (the entries' sums unchanged), when the steps below do not straddle them
+    active = plan.active()
+    tshapes: dict[tuple, list[tuple[int, int]]] = {}
+    for sg in segs:
+        b = sg.rows[0] if sg.kind == "block" else -1
+        if b < 0 or sg.rows != tuple(range(b, b + len(sg.rows))) or not set(sg.rows) <= active:
+            continue
+        k0 = min((k for i in sg.rows for group in plan.recipe.get(i, ()) for _, k in group), default=0)
+        lines = []
+        for i in sg.rows:
+            rec = plan.recipe.get(i)
+            if not rec:
+                lines.append(f"{I3}FXTP[l][b + {i - b}] = 0.0; /* no row in F */")
+            for g, group in enumerate(rec or ()):
+                terms = " + ".join(f"g[{k - k0}] * XP[l][b + {c - b}]" for c, k in group)
+                lines.append(f"{I3}FXTP[l][b + {i - b}] {'+=' if g else '='} {terms};")
+        tshapes.setdefault(tuple(lines), []).append((b, k0))
+    tshapes = {key: comps for key, comps in tshapes.items() if len(comps) >= 2}
+    shared = {b + r for comps in tshapes.values() for b, _ in comps for r in range(len(next(
+        sg.rows for sg in segs if sg.kind == "block" and sg.rows[0] == b)))}
+    steps = list(transpose_steps(plan))
+    if any(shared & set(range(st.first, st.stop)) and not set(range(st.first, st.stop)) <= shared for st in steps):
+        tshapes, shared = {}, set()
     fxt = []
-    for st in transpose_steps(plan):
+    for sid, (key, comps) in enumerate(tshapes.items()):
+        fxt += [f"{I2}for (c = 0; c < {len(comps)}; ++c) {{ /* {len(comps)} components of one shape */",
+                f"{I3}const int b = tshape{sid}_first[c];"]
+        if any("g[" in x for x in key):
+            fxt.append(f"{I3}const double *g = f + tshape{sid}_fbase[c];")
+        fxt += [*key, f"{I2}}}"]
+        out += [f"static const int tshape{sid}_first[{len(comps)}] = {{" + ", ".join(str(b) for b, _ in comps) + "};",
+                f"static const int tshape{sid}_fbase[{len(comps)}] = {{" + ", ".join(str(k) for _, k in comps) + "};"]
+    for st in steps:
+        if st.first in shared:
+            continue
         if st.kind == "diag":
             fxt.append(f"{I2}for (r = {st.first}; r < {st.stop}; ++r) FXTP[l][r] = f[{_offset(st.k0, 'r', st.first)}] * XP[l][r];")
         elif st.kind == "zeros" and st.stop - st.first >= 3:
@@ -986,7 +1020,7 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
              f"{INDENT}/* + Q/2 on both */", *chain(qx)]
     text = "\n".join(inner)
     code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
-    ints = [v for v in ("l", "j", "r") if re.search(rf"\b{v}\b", code)]
+    ints = [v for v in ("l", "j", "r", "c") if re.search(rf"\b{v}\b", code)]
     body.append(f"{INDENT}const double *f = FS[s], *q = QS[s];")
     body.append(f"{INDENT}const int q0 = pan_first[p], np = pan_first[p + 1] - q0;")
     if ints:
