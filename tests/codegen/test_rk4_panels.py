@@ -105,3 +105,18 @@ def test_panels_give_the_whole_matrix_step_bit_for_bit(read, monkeypatch, tmp_pa
         got = rc.covariance(t)
         assert np.array_equal(got, want[float(t)]), f"t = {t}: max |diff| {np.max(np.abs(got - want[float(t)]))}"
         assert np.array_equal(got, got.T)
+
+
+def test_panel_chain_leaves_a_skipped_panel_open():
+    """The printers' ``if (p < stop) ... else if`` over the segments (sparsity.panel_chain): a
+    segment without lines is skipped, and a branch from above the panels already ruled out
+    (``p >= 2 && p < 3``) does not rule out the skipped panel 1, so the next branch cannot be
+    ``p < 4`` alone (which panel 1 would take: the bug this guards against)."""
+    from lincov.codegen.sparsity import Segment, panel_chain
+
+    segs = [Segment("block", (0,), (0, 1)), Segment("block", (1,), (1, 2)),
+            Segment("block", (2,), (2, 3)), Segment("block", (3,), (3, 4))]
+    got = [(lo, hi, below) for _, _, lo, hi, below in panel_chain(segs, [["a"], [], ["c"], ["d"]])]
+    assert got == [(0, 1, True), (2, 3, False), (3, 4, False)]
+    got = [(lo, hi, below) for _, _, lo, hi, below in panel_chain(segs, [["a"], ["b"], [], ["d"]])]
+    assert got == [(0, 1, True), (1, 2, True), (3, 4, False)]

@@ -33,7 +33,8 @@ from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock,
 from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
 from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
-from lincov.codegen.sparsity import CopyRun, DiagonalRun, component_tables, copy_steps, panel_plan, q_steps, transpose_steps
+from lincov.codegen.sparsity import (CopyRun, DiagonalRun, component_tables, copy_steps, panel_chain, panel_plan, q_steps,
+                                     transpose_steps)
 from lincov.codegen.statements import AdaPrinter
 
 INDENT = "   "  # GNAT style: three spaces
@@ -454,17 +455,12 @@ def _panel_lines(m, plan) -> list[str]:
         qx.append(qlines)
 
     def chain(parts) -> list[str]:
-        res, covered = [], 0
-        for sg, lines in zip(segs, parts):
-            if not lines:
-                continue
-            lo, hi = sg.panels
-            cond = f"P = {hi}" if hi - lo == 1 else f"P <= {hi}" if lo == covered else f"P in {lo + 1} .. {hi}"
+        res = []
+        for sg, lines, lo, hi, below in panel_chain(segs, parts):
+            cond = f"P = {hi}" if hi - lo == 1 else f"P <= {hi}" if below else f"P in {lo + 1} .. {hi}"
             name = f"{ada_comment(m.state_names[sg.rows[0]])}..{ada_comment(m.state_names[sg.rows[-1]])}"
             res.append(f"{I2}{'elsif' if res else 'if'} {cond} then  --  {name}")
             res += lines
-            if lo == covered:  # (a condition from lo > covered leaves the panels covered .. lo - 1 open)
-                covered = hi
         if res:
             res.append(f"{I2}end if;")
         return res

@@ -24,7 +24,8 @@ from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, bl
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
 from lincov.codegen.statements import CPrinter
-from lincov.codegen.sparsity import CopyRun, DiagonalRun, component_tables, copy_steps, panel_plan, q_steps, transpose_steps
+from lincov.codegen.sparsity import (CopyRun, DiagonalRun, component_tables, copy_steps, panel_chain, panel_plan, q_steps,
+                                     transpose_steps)
 
 INDENT = "    "
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -893,6 +894,21 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
     def prods(group, xrow, col) -> str:
         return " + ".join(f"f[{k}] * XP[{xrow(c)}][{col(c)}]" for c, k in group)
 
+    def component_rows(sg, dst, xref) -> tuple[int, list[str]]:
+        """(k0, the lines of a block's rows of F X or X F'): row i's sums as ``dst(l, i) = ...``
+        with the F entries counted from the block's first, k0 (``g = f + k0``), X's entries
+        ``xref(c)``; the same text for blocks of one shape."""
+        k0 = min((k for i in sg.rows for group in plan.recipe.get(i, ()) for _, k in group), default=0)
+        lines = []
+        for l, i in enumerate(sg.rows):
+            rec = plan.recipe.get(i)
+            if not rec:
+                lines.append(f"{I3}{dst(l, i)} = 0.0; /* no row in F */")
+            for g, group in enumerate(rec or ()):
+                terms = " + ".join(f"g[{k - k0}] * {xref(c)}" for c, k in group)
+                lines.append(f"{I3}{dst(l, i)} {'+=' if g else '='} {terms};")
+        return k0, lines
+
     fx: list[list[str]] = []  # per segment (the blocks' code is printed once per shape, below)
     qx: list[list[str]] = []
     shapes: dict[tuple, int] = {}  # a block's loop, its F entries counted from its first: shape id
@@ -905,15 +921,8 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
             # blocks of one shape (the orbiters of a constellation) share it, with g = f + their
             # first F entry: source and compilation that grow with the shapes, not the platforms
             loc = {i: l for l, i in enumerate(sg.rows)}
-            k0 = min((k for i in sg.rows for group in plan.recipe.get(i, ()) for _, k in group), default=0)
-            body = []
+            k0, body = component_rows(sg, lambda l, i: f"FXP[{l}][j]", lambda c: f"XP[{loc[c]}][j]")
             for l, i in enumerate(sg.rows):
-                rec = plan.recipe.get(i)
-                if not rec:
-                    body.append(f"{I3}FXP[{l}][j] = 0.0; /* no row in F */")
-                for g, group in enumerate(rec or ()):
-                    terms = " + ".join(f"g[{k - k0}] * XP[{loc[c]}][j]" for c, k in group)
-                    body.append(f"{I3}FXP[{l}][j] {'+=' if g else '='} {terms};")
                 for c, k in plan.q_terms.get(i, ()):
                     qlines.append(f"{I2}FXP[{l}][{c}] += 0.5 * q[{k}]; FXTP[{l}][{c}] += 0.5 * q[{k}];")
             pan_shape[sg.panels[0]] = shapes.setdefault(tuple(body), len(shapes))
@@ -940,17 +949,12 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
 
     def chain(parts: list[list[str]]) -> list[str]:
         """``if (p < stop) { ... } else if ...`` over the segments with lines."""
-        res, covered = [], 0  # the panels below ``covered`` are ruled out by the conditions before
-        for sg, lines in zip(segs, parts):
-            if not lines:
-                continue
+        res = []
+        for sg, lines, lo, hi, below in panel_chain(segs, parts):
             name = (f"{c_comment(m.state_names[sg.rows[0]])}..{c_comment(m.state_names[sg.rows[-1]])}")
-            lo, hi = sg.panels
-            cond = f"p < {hi}" if lo == covered else f"p >= {lo} && p < {hi}"
+            cond = f"p < {hi}" if below else f"p >= {lo} && p < {hi}"
             res.append(f"{INDENT}{'} else if' if res else 'if'} ({cond}) {{ /* {name} */")
             res += lines
-            if lo == covered:  # (a condition from lo > covered leaves the panels covered .. lo - 1 open)
-                covered = hi
         if res:
             res.append(f"{INDENT}}}")
         return res
@@ -959,24 +963,15 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
     # of contiguous, wholly active components of one shape are one loop over those components
     # (the entries' sums unchanged), when the steps below do not straddle them
     active = plan.active()
-    tshapes: dict[tuple, list[tuple[int, int]]] = {}
+    tshapes: dict[tuple, list[tuple[int, int, int]]] = {}  # shape -> (first state, k0, states)
     for sg in segs:
         b = sg.rows[0] if sg.kind == "block" else -1
         if b < 0 or sg.rows != tuple(range(b, b + len(sg.rows))) or not set(sg.rows) <= active:
             continue
-        k0 = min((k for i in sg.rows for group in plan.recipe.get(i, ()) for _, k in group), default=0)
-        lines = []
-        for i in sg.rows:
-            rec = plan.recipe.get(i)
-            if not rec:
-                lines.append(f"{I3}FXTP[l][b + {i - b}] = 0.0; /* no row in F */")
-            for g, group in enumerate(rec or ()):
-                terms = " + ".join(f"g[{k - k0}] * XP[l][b + {c - b}]" for c, k in group)
-                lines.append(f"{I3}FXTP[l][b + {i - b}] {'+=' if g else '='} {terms};")
-        tshapes.setdefault(tuple(lines), []).append((b, k0))
+        k0, lines = component_rows(sg, lambda l, i, b=b: f"FXTP[l][b + {i - b}]", lambda c, b=b: f"XP[l][b + {c - b}]")
+        tshapes.setdefault(tuple(lines), []).append((b, k0, len(sg.rows)))
     tshapes = {key: comps for key, comps in tshapes.items() if len(comps) >= 2}
-    shared = {b + r for comps in tshapes.values() for b, _ in comps for r in range(len(next(
-        sg.rows for sg in segs if sg.kind == "block" and sg.rows[0] == b)))}
+    shared = {b + r for comps in tshapes.values() for b, _, size in comps for r in range(size)}
     steps = list(transpose_steps(plan))
     if any(shared & set(range(st.first, st.stop)) and not set(range(st.first, st.stop)) <= shared for st in steps):
         tshapes, shared = {}, set()
@@ -987,8 +982,8 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
         if any("g[" in x for x in key):
             fxt.append(f"{I3}const double *g = f + tshape{sid}_fbase[c];")
         fxt += [*key, f"{I2}}}"]
-        out += [f"static const int tshape{sid}_first[{len(comps)}] = {{" + ", ".join(str(b) for b, _ in comps) + "};",
-                f"static const int tshape{sid}_fbase[{len(comps)}] = {{" + ", ".join(str(k) for _, k in comps) + "};"]
+        out += [f"static const int tshape{sid}_first[{len(comps)}] = {{" + ", ".join(str(b) for b, _, _ in comps) + "};",
+                f"static const int tshape{sid}_fbase[{len(comps)}] = {{" + ", ".join(str(k) for _, k, _ in comps) + "};"]
     for st in steps:
         if st.first in shared:
             continue

@@ -342,6 +342,21 @@ class TransposeStep:
     recipe: tuple = ()
 
 
+def panel_chain(segments, parts):
+    """The branches of a printer's ``if ... else if`` over panel numbers: ``(segment, lines,
+    first, stop, below)`` for each segment with lines, ``below`` True when every panel below
+    ``first`` is ruled out by the branches before, so ``p < stop`` alone selects the segment.
+    A branch from a panel above the ones ruled out leaves those in between open."""
+    covered = 0
+    for sg, lines in zip(segments, parts):
+        if not lines:
+            continue
+        lo, hi = sg.panels
+        yield sg, lines, lo, hi, lo == covered
+        if lo == covered:
+            covered = hi
+
+
 def transpose_steps(plan: PanelPlan) -> Iterator[TransposeStep]:
     """The steps of a panel row of X F' (``lyapunov``'s FXTP) for ``plan``."""
     rows = sorted(plan.active())
