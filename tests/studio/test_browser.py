@@ -49,7 +49,10 @@ def run_and_wait(page):
     page.evaluate(RECORD_PROGRESS)
     page.click("#run")
     page.wait_for_selector("#run-state:has-text('done 100%')", timeout=180_000)
-    page.wait_for_selector("#plot path.curve")
+    # the plot, the timeline, the covariance and the scene are drawn one request each after the
+    # run ends: read them only once the page says all are shown
+    page.wait_for_selector("#results[data-shown]")
+    assert page.locator("#plot path.curve").count() > 0
     return page.evaluate("window.__progress")
 
 

@@ -232,7 +232,7 @@ def test_build_the_shuttle_mission_from_an_empty_workspace(tmp_path, serve, brow
     page.evaluate(RECORD_PROGRESS)
     page.click("#run")
     page.wait_for_selector("#run-state:has-text('done 100%')", timeout=300_000)
-    page.wait_for_selector("#plot path.curve")
+    page.wait_for_selector("#results[data-shown]")  # plot, timeline, covariance and scene drawn
     shown = page.evaluate("window.__progress")
     assert shown[-1] == "100" and any(0 < int(v) < 100 for v in shown), shown
     assert page.locator("#plot path.curve").count() == 3  # the output's RIC components

@@ -785,6 +785,7 @@ function setProgress(f, state) {
 
 async function showResults(run) {
   S.result = run; S.zoom = null;
+  delete $("results").dataset.shown;
   $("budget").replaceChildren(); $("budget-bar").style.width = "0"; $("budget-go").disabled = false;
   $("no-results").hidden = true; $("results").hidden = false;
   const presets = $("plot-presets"); presets.replaceChildren();
@@ -799,7 +800,8 @@ async function showResults(run) {
   slider.min = run.t0; slider.max = run.t1; slider.value = run.t0; slider.disabled = false;
   showTab("results");
   await plot();
-  timeline(); covariance(); scene();
+  await Promise.all([timeline(), covariance(), scene()]);
+  $("results").dataset.shown = run.id;  // every view of this run is drawn
 }
 
 // ------------------------------------------------------------------- plots
