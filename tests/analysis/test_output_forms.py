@@ -9,6 +9,8 @@ through matplotlib's objects (panels, labels, line data), not pixels.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -222,6 +224,47 @@ def test_write_outputs_from_an_engine_run(tmp_path):
     back = open_results(result.to_netcdf(tmp_path / "results.nc"))
     np.testing.assert_allclose(evaluate("sigma(sat1.r, frame=ric(sat1))", back),
                                evaluate("sigma(sat1.r, frame=ric(sat1))", result, problem), rtol=1e-12)
+
+
+def test_plots_drawn_by_several_processes_are_the_files_drawn_here(tmp_path, monkeypatch):
+    """write_outputs draws many plots in forked processes (outputs.plot_workers): the same
+    files, byte for byte, in the same order, and a plot that cannot be drawn is reported as
+    drawn here (its line and column, output number), the others still written."""
+    from lincov.analysis import outputs as O
+    from lincov.analysis.outputs import OutputsError
+    from lincov.engine import run
+
+    plots = [PlotDef(x=_e("t / 60"), y=_e(y), file=None, title=None, x_label=None, y_label=None, span=SPAN)
+             for y in ("3 * sigma(sat1.r, frame=ric(sat1))", "sigma(sat1.v)", "2 * sigma(sat1.v[0])",
+                       "sigma(sat1.nosuch)", "residual_sigma(sat1.radio)", "sigma(sat1.r)")]
+    outputs = (*plots[:3], CovarianceView("sat1.r", None, None, None, (1200.0,), None, SPAN), *plots[3:],
+               PlotDef(x=None, y=_e("sigma(sat1.r)"), file=None, title="again", x_label=None, y_label=None, span=SPAN))
+    problem = C.engine_problem(outputs)
+    result = run(problem)
+    draw, pids = O._draw, tmp_path / "pids"
+
+    def drawing(*args):  # which process drew each plot
+        with open(pids, "a") as f:
+            f.write(f"{os.getpid()}\n")
+        return draw(*args)
+    monkeypatch.setattr(O, "_draw", drawing)
+    got, drawers = {}, {}
+    for workers in (1, 3):
+        pids.write_text("")
+        with pytest.raises(OutputsError) as err:
+            write_outputs(problem, result, tmp_path / f"w{workers}", workers=workers)
+        got[workers] = err.value
+        drawers[workers] = set(pids.read_text().split())
+    assert drawers[1] == {str(os.getpid())} and drawers[3] and str(os.getpid()) not in drawers[3]  # drawn by the workers
+    one, three = got[1], got[3]
+    assert [f.name for f in one.written] == [f.name for f in three.written]
+    assert [f.name for f in one.written][-2:] == ["sigma_sat1.r.png", "sigma_sat1.r_2.png"]  # names in output order
+    assert len(one.written) == len(outputs) - 1
+    for a, b in zip(one.written, three.written):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    assert one.failures == three.failures and len(one.failures) == 1
+    assert one.failures[0].startswith("test.yaml:1:1: error: output 5: ") and "nosuch" in one.failures[0]
+    assert O.plot_workers(3) == 1 and O.plot_workers(40) >= 1  # few plots: drawn here
 
 
 def test_system_matrices_in_output_expressions(case):

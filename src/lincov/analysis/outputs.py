@@ -5,10 +5,18 @@
 ``out_dir``.  A mission without ``outputs`` gets :func:`default_outputs`:
 3-sigma position and velocity errors of every platform, in RIC for orbiters
 (thesis 2.2.4: show the results the way the engineer thinks of them).
+
+Many plots are drawn by several processes at once (:func:`plot_workers`):
+drawing a figure is matplotlib's layout and rasterization, about 0.3 s each
+and single-threaded, so the 40 default plots of a 20-satellite constellation
+took 12 s of a 14 s ``lincov run``.  The files are the same, byte for byte.
 """
 from __future__ import annotations
 
+import os
 import re
+import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -71,11 +79,12 @@ def _source(problem, result):
     return problem if CONTEXT_ATTR not in result.dataset.attrs else None
 
 
-def write_outputs(problem, result, out_dir, mission=None) -> list[Path]:
+def write_outputs(problem, result, out_dir, mission=None, workers: int | None = None) -> list[Path]:
     """Write every output form of ``problem`` (its mission's ``outputs``, or the
     defaults) for ``result`` into ``out_dir``; returns the files written.
     An output that cannot be drawn does not stop the others: they are all
-    written, then :class:`OutputsError` lists the failures.
+    written, then :class:`OutputsError` lists the failures.  ``workers``: the
+    processes that draw the plots (default :func:`plot_workers`).
 
     Also keeps the mission facts (constants included) in the Result, so a
     results file saved afterwards serves ``lincov plot`` alone."""
@@ -99,15 +108,93 @@ def write_outputs(problem, result, out_dir, mission=None) -> list[Path]:
         return candidate
 
     failures: list[str] = []
+
+    def failed(k, o, exc) -> None:
+        where = f"{o.span}: " if getattr(o, "span", None) is not None and o.span.line else ""
+        failures.append(f"{where}error: output {k}: {exc}")
+
+    # the file names first, in the outputs' order (a repeated name gets _2, _3, ...)
+    jobs = []
     for k, o in enumerate(outputs_of(problem), start=1):
         try:
-            _write_one(k, o, result, out_dir, unique, written, problem)
+            jobs.append((k, o, _file_name(o, unique)))
         except (OutputError, OutsidePath) as exc:
-            where = f"{o.span}: " if getattr(o, "span", None) is not None and o.span.line else ""
-            failures.append(f"{where}error: output {k}: {exc}")
+            jobs.append((k, o, exc))
+    plots = [j for j in jobs if isinstance(j[1], PlotDef) and isinstance(j[2], str)]
+    drawn = _draw_plots(plots, result, out_dir, problem, plot_workers(len(plots)) if workers is None else workers)
+    for k, o, name in jobs:
+        if not isinstance(name, str):
+            failed(k, o, name)
+            continue
+        try:
+            if isinstance(o, PlotDef):
+                outcome = drawn[k]
+                if isinstance(outcome, Exception):
+                    raise outcome
+                written.append(outcome)
+            elif isinstance(o, (CovarianceView, BrowseView)):
+                written.append(_write_view(o, name, result, out_dir))
+        except (OutputError, OutsidePath) as exc:
+            failed(k, o, exc)
     if failures:
         raise OutputsError(failures, written)
     return written
+
+
+def plot_workers(plots: int) -> int:
+    """How many processes draw ``plots`` plots: one per CPU this process may use, at
+    most one per 2 plots and 8 in all; 1 (this process) for fewer than 4 plots, where
+    processes cannot start fork-safely: not Linux; other threads running (the
+    studio's server, a Dask client); a Java VM in this process (the Orekit
+    validation); or this process itself a daemon (a Dask worker), which may not
+    have children."""
+    import multiprocessing
+
+    if (plots < 4 or not sys.platform.startswith("linux") or threading.active_count() > 1
+            or "jpype" in sys.modules or multiprocessing.current_process().daemon):
+        return 1
+    return max(1, min(8, len(os.sched_getaffinity(0)), plots // 2))
+
+
+#: what the drawing processes read: set by _draw_plots before they start (fork), so
+#: the Result and the Problem are not pickled
+_TO_DRAW: dict = {}
+
+
+def _draw_job(k: int):
+    job = _TO_DRAW["jobs"][k]
+    try:
+        return k, _draw(job, _TO_DRAW["result"], _TO_DRAW["out_dir"], _TO_DRAW["problem"])
+    except (OutputError, OutsidePath) as exc:
+        return k, exc
+
+
+def _draw(job, result, out_dir: Path, problem):
+    _, o, name = job
+    return plot(_with_file(o, name), result, out_dir, source=problem).lincov_path
+
+
+def _draw_plots(plots, result, out_dir: Path, problem, workers: int) -> dict:
+    """Output number -> the file written, or the OutputError / OutsidePath of the plot;
+    drawn here or by ``workers`` forked processes (each writes its files atomically).
+    Any other exception is a fault and propagates, as it would drawn here."""
+    if workers <= 1 or len(plots) < 2:
+        out = {}
+        for job in plots:
+            try:
+                out[job[0]] = _draw(job, result, out_dir, problem)
+            except (OutputError, OutsidePath) as exc:
+                out[job[0]] = exc
+        return out
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    _TO_DRAW.update(jobs={job[0]: job for job in plots}, result=result, out_dir=out_dir, problem=problem)
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            return dict(pool.map(_draw_job, [job[0] for job in plots]))
+    finally:
+        _TO_DRAW.clear()
 
 
 class OutputsError(OutputError):
@@ -143,17 +230,16 @@ def default_name(o) -> str:
     return "browse.csv"
 
 
-def _write_one(k, o, result, out_dir: Path, unique, written: list, problem=None) -> None:
+def _file_name(o, unique) -> str:
     if isinstance(o, PlotDef):
-        name = unique(plot_path(o, ".", default_name(o)).name)
-        fig = plot(_with_file(o, name), result, out_dir, source=problem)
-        written.append(fig.lincov_path)
-    elif isinstance(o, CovarianceView):
-        name = unique(o.file or default_name(o))
-        written.append(write_text(inside(out_dir, name), covariance_view(o, result)))
-    elif isinstance(o, BrowseView):
-        name = unique(o.file or default_name(o))
-        written.append(browse(o, result, inside(out_dir, name)))
+        return unique(plot_path(o, ".", default_name(o)).name)
+    return unique(o.file or default_name(o))
+
+
+def _write_view(o, name: str, result, out_dir: Path) -> Path:
+    if isinstance(o, CovarianceView):
+        return write_text(inside(out_dir, name), covariance_view(o, result))
+    return browse(o, result, inside(out_dir, name))
 
 
 def plot_series(o, result, problem=None) -> tuple[list[str], np.ndarray]:
