@@ -687,6 +687,16 @@ static void jacobi(int m)
             }
     }
 }
+/* Cw = the correlation form of E's rows and columns keep[0..m): E_ij s_i s_j with s_i =
+ * 1 / sqrt(d_i), as the numpy engine forms it (lincov/engine/psd.py) */
+static void correlation(int m, const int *keep)
+{
+    static double s[N];
+    int i, j;
+    for (i = 0; i < m; ++i) s[i] = 1.0 / sqrt(E[keep[i]][keep[i]]);
+    for (i = 0; i < m; ++i)
+        for (j = 0; j < m; ++j) Cw[i][j] = E[keep[i]][keep[j]] * s[i] * s[j];
+}
 static void numerical_failure(double t, int state);
 static void check_psd(double t)
 {
@@ -710,8 +720,7 @@ static void check_psd(double t)
     }
     if (worst >= 0) numerical_failure(t, worst);
     if (m == 0) return;
-    for (i = 0; i < m; ++i)
-        for (j = 0; j < m; ++j) Cw[i][j] = E[keep[i]][keep[j]] / sqrt(E[keep[i]][keep[i]] * E[keep[j]][keep[j]]);
+    correlation(m, keep);
     /* Gershgorin: every eigenvalue of C lies within |C_ij| row sums of a diagonal 1,
      * so 1 - sum_j!=i |C_ij| >= -1e-8 on every row proves it in O(n^2) */
     {
@@ -724,8 +733,7 @@ static void check_psd(double t)
         if (gersh) return;
     }
     if (cholesky_shifted(m)) return;
-    for (i = 0; i < m; ++i)
-        for (j = 0; j < m; ++j) Cw[i][j] = E[keep[i]][keep[j]] / sqrt(E[keep[i]][keep[i]] * E[keep[j]][keep[j]]);
+    correlation(m, keep);
     jacobi(m);
     {
         int kmin = 0, imax = 0;

@@ -642,11 +642,16 @@ package body Lincov_Runtime is
          Cw : Matrix renames Work_C.all;
          Vw : Matrix renames Work_V.all;
          Kmin, Imax : Positive := 1;
+         --  E_ij s_i s_j with s_i = 1 / sqrt(d_i), as the numpy engine forms it
          procedure Correlation is
+            S : array (1 .. M) of Long_Float;
          begin
             for I in 1 .. M loop
+               S (I) := 1.0 / Sqrt (E (Keep (I), Keep (I)));
+            end loop;
+            for I in 1 .. M loop
                for J in 1 .. M loop
-                  Cw (I, J) := E (Keep (I), Keep (J)) / Sqrt (E (Keep (I), Keep (I)) * E (Keep (J), Keep (J)));
+                  Cw (I, J) := E (Keep (I), Keep (J)) * S (I) * S (J);
                end loop;
             end loop;
          end Correlation;
