@@ -63,7 +63,11 @@ class Propagator:
         ``k1 = f(t, E)``, ``k2 = f(t+h/2, E + h/2 k1)``, ``k3 = f(t+h/2, E + h/2 k2)``,
         ``k4 = f(t+h, E + h k3)``, ``E <- E + h/6 (k1 + 2 k2 + 2 k3 + k4)`` (summed as
         ``((k2 + k3) 2 + k1 + k4) h/6``).  Each stage's E is overwritten by its derivative
-        (``f`` needs only ``F E``)."""
+        (``f`` needs only ``F E``).  For an exactly symmetric E and a Q whose (i, j) and (j, i)
+        entries are one expression, every stage is exactly symmetric (``A + A'`` is, and so
+        are the sums of symmetric arrays), so the symmetrization would change no bit and is
+        skipped: at n = 1600 it was a transposed pass over E, 12% of the step
+        (tests/engine/test_propagation.py runs the step both ways)."""
         d, k1, k23, X = self.dyn, self.k1, self.k23, self.X
         d.set_stage(*s0)
         self._lyap(E, k1)
@@ -84,7 +88,8 @@ class Propagator:
         k23 += X
         k23 *= h / 6.0
         E += k23
-        symmetrize(E, k1)
+        if not d.q_exactly_symmetric:
+            symmetrize(E, k1)
 
     # ------------------------------------------------------------------ stm
     def _snapshots(self, s0, sm, s1):
