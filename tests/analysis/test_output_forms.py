@@ -241,13 +241,13 @@ def test_plots_drawn_by_several_processes_are_the_files_drawn_here(tmp_path, mon
                PlotDef(x=None, y=_e("sigma(sat1.r)"), file=None, title="again", x_label=None, y_label=None, span=SPAN))
     problem = C.engine_problem(outputs)
     result = run(problem)
-    draw, pids = O._draw, tmp_path / "pids"
+    draw, pids = O._drawn, tmp_path / "pids"
 
     def drawing(*args):  # which process drew each plot
         with open(pids, "a") as f:
             f.write(f"{os.getpid()}\n")
         return draw(*args)
-    monkeypatch.setattr(O, "_draw", drawing)
+    monkeypatch.setattr(O, "_drawn", drawing)
     got, drawers = {}, {}
     for workers in (1, 3):
         pids.write_text("")
@@ -264,6 +264,12 @@ def test_plots_drawn_by_several_processes_are_the_files_drawn_here(tmp_path, mon
         assert a.read_bytes() == b.read_bytes(), a.name
     assert one.failures == three.failures and len(one.failures) == 1
     assert one.failures[0].startswith("test.yaml:1:1: error: output 5: ") and "nosuch" in one.failures[0]
+    # an OutputError crosses processes whole (its text and offset, not only its message)
+    import pickle
+    e = OutputError("no such state", "sigma(x)", 6, "known: a")
+    back = pickle.loads(pickle.dumps(e))
+    assert (type(back), str(back), back.message, back.text, back.offset, back.hint) == \
+        (OutputError, str(e), e.message, e.text, e.offset, e.hint)
     assert O.plot_workers(3) == 1 and O.plot_workers(40) >= 1  # few plots: drawn here
 
 

@@ -51,6 +51,9 @@ class OutputError(ValueError):
         at = f" (at character {offset + 1})" if offset is not None and text else ""
         super().__init__(f"{message}{where}{at}" + (f"; {hint}" if hint else ""))
 
+    def __reduce__(self):  # whole across processes (outputs drawn in parallel), not only its text
+        return (type(self), (self.message, self.text, self.offset, self.hint))
+
 
 def _text_and_tree(expr):
     """(text, tree) of a string, a spec Expr or an expression node."""

@@ -161,31 +161,25 @@ def plot_workers(plots: int) -> int:
 _TO_DRAW: dict = {}
 
 
-def _draw_job(k: int):
-    job = _TO_DRAW["jobs"][k]
-    try:
-        return k, _draw(job, _TO_DRAW["result"], _TO_DRAW["out_dir"], _TO_DRAW["problem"])
-    except (OutputError, OutsidePath) as exc:
-        return k, exc
-
-
-def _draw(job, result, out_dir: Path, problem):
+def _drawn(job, result, out_dir: Path, problem):
+    """The file a plot ``(k, output, name)`` writes, or the OutputError / OutsidePath that
+    stops it; any other exception is a fault and propagates."""
     _, o, name = job
-    return plot(_with_file(o, name), result, out_dir, source=problem).lincov_path
+    try:
+        return plot(_with_file(o, name), result, out_dir, source=problem).lincov_path
+    except (OutputError, OutsidePath) as exc:
+        return exc
+
+
+def _draw_job(k: int):
+    return k, _drawn(_TO_DRAW["jobs"][k], _TO_DRAW["result"], _TO_DRAW["out_dir"], _TO_DRAW["problem"])
 
 
 def _draw_plots(plots, result, out_dir: Path, problem, workers: int) -> dict:
-    """Output number -> the file written, or the OutputError / OutsidePath of the plot;
-    drawn here or by ``workers`` forked processes (each writes its files atomically).
-    Any other exception is a fault and propagates, as it would drawn here."""
+    """Output number -> :func:`_drawn` of each plot, drawn here or by ``workers`` forked
+    processes (each writes its files atomically; a fault in one propagates here)."""
     if workers <= 1 or len(plots) < 2:
-        out = {}
-        for job in plots:
-            try:
-                out[job[0]] = _draw(job, result, out_dir, problem)
-            except (OutputError, OutsidePath) as exc:
-                out[job[0]] = exc
-        return out
+        return {job[0]: _drawn(job, result, out_dir, problem) for job in plots}
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
