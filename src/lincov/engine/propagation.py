@@ -67,7 +67,7 @@ class Propagator:
         entries are one expression, every stage is exactly symmetric (``A + A'`` is, and so
         are the sums of symmetric arrays), so the symmetrization would change no bit and is
         skipped: at n = 1600 it was a transposed pass over E, 12% of the step
-        (tests/engine/test_propagation.py runs the step both ways)."""
+        (tests/engine/test_engine_rk4_symmetry.py runs the step both ways)."""
         d, k1, k23, X = self.dyn, self.k1, self.k23, self.X
         d.set_stage(*s0)
         self._lyap(E, k1)
