@@ -184,11 +184,24 @@ def _draw_plots(plots, result, out_dir: Path, problem, workers: int) -> dict:
     from concurrent.futures import ProcessPoolExecutor
 
     _TO_DRAW.update(jobs={job[0]: job for job in plots}, result=result, out_dir=out_dir, problem=problem)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
+                               initializer=_leave_interrupts_to_the_command)
     try:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            return dict(pool.map(_draw_job, [job[0] for job in plots]))
+        drawn = dict(pool.map(_draw_job, [job[0] for job in plots]))
+    except BaseException:  # Ctrl-C or a fault: no more plots; those being drawn finish (atomically)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
     finally:
         _TO_DRAW.clear()
+    pool.shutdown()
+    return drawn
+
+
+def _leave_interrupts_to_the_command() -> None:
+    """A drawing process ignores Ctrl-C: the command stops the drawing and says so once."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class OutputsError(OutputError):
