@@ -97,6 +97,28 @@ def test_netcdf_round_trip(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["results.nc"]  # no temporary left
 
 
+def test_text_is_stored_as_characters_and_older_files_still_read(tmp_path):
+    """The measurement log's sensor and target names are NetCDF character arrays (h5py sees
+    bytes, not variable-length strings); a file written with HDF5 variable-length strings, as
+    before, reads the same."""
+    import h5py
+
+    res = Result.from_arrays(**_small())
+    path = res.to_netcdf(tmp_path / "results.nc")
+    with h5py.File(path, "r") as f:
+        assert f["meas_sensor"].dtype == np.dtype("S1") and f["meas_sensor"].ndim == 2
+        assert f["meas_target"].dtype == np.dtype("S1")
+    older = tmp_path / "older.nc"
+    res.dataset.to_netcdf(older, engine="h5netcdf")  # xarray's default: variable-length strings
+    with h5py.File(older, "r") as f:
+        assert h5py.check_string_dtype(f["meas_sensor"].dtype) is not None
+    for p in (path, older):
+        back = open_results(p)
+        _same(res, back)
+        assert list(back.measurements.sensor) == ["sat.radio", "sat.radio", "sat.gps"]
+        assert list(back.measurements.target) == ["beacon_1", "beacon_2", ""]
+
+
 def test_round_trip_of_an_engine_run_with_empty_tables(tmp_path):
     # a run without measurements and covariance times: zero-length meas and cov_time dims
     res = lincov.run(P.gauss_markov(end=20.0), backend="numpy")
