@@ -142,17 +142,35 @@ def test_failed_write_leaves_no_partial_file_and_keeps_the_old_one(tmp_path, mon
     path.write_bytes(b"previous results")
     res = Result.from_arrays(**_small())
     ds_type = type(res.dataset)
-    real = ds_type.to_netcdf
+    real = ds_type.dump_to_store
 
-    def failing(self, target, *args, **kw):
-        real(self, target, *args, **kw)  # a complete temporary file exists now...
+    def failing(self, store, *args, **kw):
+        real(self, store, *args, **kw)  # the whole dataset is in the temporary file now...
         raise OSError("disk full")  # ...and then the write fails
 
-    monkeypatch.setattr(ds_type, "to_netcdf", failing)
+    monkeypatch.setattr(ds_type, "dump_to_store", failing)
     with pytest.raises(OSError, match="disk full"):
         res.to_netcdf(path)
     assert path.read_bytes() == b"previous results"
     assert sorted(os.listdir(tmp_path)) == ["results.nc"]
+
+
+def test_writing_a_results_file_does_not_import_dask_distributed(tmp_path):
+    """Dataset.to_netcdf asks Dask which scheduler runs, importing Dask distributed (0.13 s;
+    xarray itself imports Dask to recognise its arrays); the results writer gives h5netcdf
+    its lock itself.  In a fresh interpreter."""
+    import subprocess
+
+    code = ("import sys, numpy as np\n"
+            "from lincov.results.dataset import write_netcdf\n"
+            "import xarray as xr\n"
+            f"write_netcdf(xr.Dataset({{'v': ('t', np.arange(3.0)), 's': ('t', ['a', 'bb', ''])}}), {str(tmp_path / 'x.nc')!r})\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('distributed', 'dask.distributed'))))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+    import xarray as xr
+    with xr.open_dataset(tmp_path / "x.nc", engine="h5netcdf") as ds:
+        assert list(ds["s"].values) == ["a", "bb", ""] and list(ds["v"].values) == [0.0, 1.0, 2.0]
 
 
 def test_write_replaces_an_existing_file(tmp_path):

@@ -28,7 +28,7 @@ import xarray as xr
 from lincov.engine.recursion import propagate_sources, record
 from lincov.model.problem import Problem
 from lincov.analysis.plots import save_figure
-from lincov.results.atomic import atomic_path
+from lincov.results.dataset import write_netcdf
 
 
 def as_problem(path_or_problem) -> Problem:
@@ -41,15 +41,6 @@ def as_problem(path_or_problem) -> Problem:
     if isinstance(path_or_problem, (str, Path)):
         return lincov.formulate(lincov.load(path_or_problem))
     return lincov.formulate(path_or_problem)
-
-
-def write_netcdf(ds: xr.Dataset, path) -> Path:
-    """Write a study's dataset to NetCDF-4 (h5netcdf) atomically: a hidden
-    temporary file beside ``path``, then renamed over it."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
-    return path
 
 
 def state_groups(problem: Problem) -> list[tuple[str, np.ndarray]]:

@@ -47,7 +47,8 @@ import numpy as np
 import xarray as xr
 from scipy import special
 
-from lincov.analysis.budget import as_problem, write_netcdf
+from lincov.analysis.budget import as_problem
+from lincov.results.dataset import write_netcdf
 from lincov.analysis.plots import plain_text, save_figure
 from lincov.engine.recursion import Recording, record, transitions
 from lincov.engine.truth import draws, sqrt_psd  # noqa: F401 (the random numbers of every mode; re-exported)

@@ -312,21 +312,37 @@ class Result:
 
     # ---------------------------------------------------------------- writing
     def to_netcdf(self, path) -> Path:
-        """Write the dataset to ``path`` (NetCDF4/HDF5 via h5netcdf): first to
-        a temporary file in the same directory, then renamed over ``path``
-        (``os.replace``), so a failed or killed write never leaves a partial file.
-        Text variables are stored as NetCDF character arrays (UTF-8, the CF
-        convention xarray decodes back to the same strings) rather than HDF5
-        variable-length strings: B1's measurement log of 547,200 records made a
-        58 MB file that took 0.57 s to write and 0.57 s to read; as characters,
-        18 MB, 0.34 s and 0.21 s.  Files written either way read the same."""
-        path = Path(path)
-        encoding = {name: {"dtype": "S1"} for name, v in self._ds.variables.items()
-                    if name not in self._ds.dims and v.size
-                    and (v.dtype.kind == "U" or (v.dtype.kind == "O" and isinstance(v.values.flat[0], str)))}
-        with atomic_path(path) as tmp:
-            self._ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
-        return path
+        """Write the dataset to ``path`` (:func:`write_netcdf`)."""
+        return write_netcdf(self._ds, path)
+
+
+def write_netcdf(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to ``path`` (NetCDF4/HDF5 via h5netcdf): first to a temporary file in
+    the same directory, then renamed over ``path`` (``os.replace``), so a failed or killed
+    write never leaves a partial file.  (Results, error budgets, Monte Carlo studies.)
+
+    * Text variables are NetCDF character arrays (UTF-8, the CF convention xarray decodes
+      back to the same strings), not HDF5 variable-length strings: B1's measurement log of
+      547,200 records made a 58 MB file that took 0.57 s to write and 0.57 s to read; as
+      characters, 18 MB, 0.34 s and 0.21 s.  Files written either way read the same.
+    * The file's lock is a plain one: ``Dataset.to_netcdf`` asks Dask which scheduler is
+      running to choose one, which imports Dask distributed (0.13 s of every ``lincov run``)
+      when nothing here computes with Dask."""
+    import threading
+
+    from xarray.backends import H5NetCDFStore
+
+    path = Path(path)
+    encoding = {name: {"dtype": "S1"} for name, v in ds.variables.items()
+                if name not in ds.dims and v.size
+                and (v.dtype.kind == "U" or (v.dtype.kind == "O" and isinstance(v.values.flat[0], str)))}
+    with atomic_path(path) as tmp:
+        store = H5NetCDFStore.open(str(tmp), mode="w", lock=threading.Lock())
+        try:
+            ds.dump_to_store(store, encoding=encoding)
+        finally:
+            store.close()
+    return path
 
 
 def open_netcdf(path) -> Result:
