@@ -30,7 +30,7 @@ from sympy.printing.codeprinter import CodePrinter
 from lincov.astro.rotation import pole as body_pole
 from lincov.codegen.ada_runtime import FILES as RUNTIME_FILES, SPEC as RUNTIME_SPEC
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
-from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
+from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr, plus
 from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.sparsity import (CopyRun, DiagonalRun, component_tables, copy_steps, panel_chain, panel_plan, q_steps,
@@ -354,10 +354,6 @@ class _Emitter(CseBlocks):
         return _declare_block(decls, body, indent)
 
 
-def _plus(base: str, d: int) -> str:
-    return base if d == 0 else f"{base} {'+' if d > 0 else '-'} {abs(d)}"
-
-
 def _panel_lines(m, plan) -> list[str]:
     """The row panels of the rk4 step (routines.rk4_propagate): tables, the flat stage copies
     FS, QS of F's and Q's possibly non-zero entries, ``Stage_FQ (S)`` and ``Lyapunov (P, S)``:
@@ -399,7 +395,7 @@ def _panel_lines(m, plan) -> list[str]:
         for st in copy_steps(entries):
             if isinstance(st, CopyRun):
                 body += [f"{I2}for I in {st.first + 1} .. {st.stop} loop",
-                         f"{I3}{arr} (S + 1, {_plus('I', st.k0 - st.first)}) := {which} (I, I);", f"{I2}end loop;"]
+                         f"{I3}{arr} (S + 1, {plus('I', st.k0 - st.first)}) := {which} (I, I);", f"{I2}end loop;"]
             else:
                 k, r, c = st
                 body.append(f"{I2}{arr} (S + 1, {k + 1}) := {which} ({r + 1}, {c + 1});")
@@ -440,14 +436,14 @@ def _panel_lines(m, plan) -> list[str]:
                 lines.append(f"{I3}R0 := Pan_Row (Q0);")
                 # logical f index f0 - a + r0 + l; Ada R0 = r0 + 1, L = l + 1, column + 1
                 lines += [f"{I3}for L in 1 .. Np loop",
-                          f"{I4}D := FS (S + 1, {_plus('R0 + L', sg.f0 - a - 1)});",
+                          f"{I4}D := FS (S + 1, {plus('R0 + L', sg.f0 - a - 1)});",
                           f"{I4}for J in 1 .. N loop", f"{I4}{INDENT}FXP (L, J) := D * XP (L, J);", f"{I4}end loop;",
                           f"{I3}end loop;"]
             if sg.q0 is not None:
                 uses_d = uses_r0 = True
                 qlines += [f"{I3}R0 := Pan_Row (Q0);",
                            f"{I3}for L in 1 .. Np loop",
-                           f"{I4}D := 0.5 * QS (S + 1, {_plus('R0 + L', sg.q0 - a - 1)});",
+                           f"{I4}D := 0.5 * QS (S + 1, {plus('R0 + L', sg.q0 - a - 1)});",
                            f"{I4}FXP (L, R0 + L - 1) := FXP (L, R0 + L - 1) + D;",
                            f"{I4}FXTP (L, R0 + L - 1) := FXTP (L, R0 + L - 1) + D;",
                            f"{I3}end loop;"]
@@ -469,7 +465,7 @@ def _panel_lines(m, plan) -> list[str]:
     for st in transpose_steps(plan):
         if st.kind == "diag":
             fxt += [f"{I3}for R in {st.first + 1} .. {st.stop} loop",
-                    f"{I4}FXTP (L, R) := FS (S + 1, {_plus('R', st.k0 - st.first)}) * XP (L, R);", f"{I3}end loop;"]
+                    f"{I4}FXTP (L, R) := FS (S + 1, {plus('R', st.k0 - st.first)}) * XP (L, R);", f"{I3}end loop;"]
         elif st.kind == "zeros" and st.stop - st.first >= 3:
             fxt += [f"{I3}for R in {st.first + 1} .. {st.stop} loop  --  no row in F", f"{I4}FXTP (L, R) := 0.0;", f"{I3}end loop;"]
         elif st.kind == "zeros":

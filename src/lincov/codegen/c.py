@@ -19,7 +19,7 @@ from sympy.printing.c import C99CodePrinter
 
 from lincov.astro.rotation import pole as body_pole
 from lincov.codegen.model import TIME_TOL, CodegenError, CodeModel, MatrixBlock, schedule_runs
-from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr
+from lincov.codegen.printing import EXACT_INT, CseBlocks, ExactPrinting, comment_text, finite_repr, plus
 from lincov.codegen.routines import block_arrays, block_diagonal, block_kind, blocked_update, rk4_propagate, stm_propagate
 from lincov.model.blocking import SHRINK_LIMIT, program_block_size
 from lincov.codegen.runtime_files import runtime_source
@@ -489,7 +489,7 @@ def print_program(model: CodeModel, version: str = "") -> str:
         add("static void update_flush(void);")
         add("/* A += G' M on the upper triangle, mirrored into the lower one (rank_k.c; termwise: M = -G) */")
         add("static void rank_k_symmetric(double (*A)[N], int p, double (*G)[N], double (*M)[N], int termwise)")
-        add(f"{{ rank_k_rows(A, p, G, M, 0, N, termwise ? 1 : 2); }}")
+        add("{ rank_k_rows(A, p, G, M, 0, N, termwise ? 1 : 2); }")
         add("/* Y[r] = sum_{m<p} C[r][m] X[m] for r < p (block_rows.c; lower: C lower triangular) */")
         add("static void block_rows_combine(double (*Y)[N], int p, double (*C)[NBLOCK], double (*X)[N], int lower)")
         add("{ rows_combine(Y, p, p, &C[0][0], NBLOCK, X, lower); }")
@@ -828,12 +828,6 @@ def _specific_force_used(m: CodeModel) -> set[int]:
     return used
 
 
-def _offset(k0: int, base: str, a: int) -> str:
-    """``k0 - a + base`` as C text (the flat index of state ``base`` in a run from ``a``)."""
-    d = k0 - a
-    return base if d == 0 else f"{base} {'+' if d > 0 else '-'} {abs(d)}"
-
-
 def _stage_lines(m: CodeModel, plan) -> list[str]:
     """``stage_FQ(s)``: the possibly non-zero entries of F and Q into the flat stage copy s."""
     out = ["/* the possibly non-zero entries of F and Q (upper triangle) into stage copy s of the rk4 step */",
@@ -843,7 +837,7 @@ def _stage_lines(m: CodeModel, plan) -> list[str]:
     for which, arr, entries in (("F", "f", plan.f_entries), ("Q", "q", plan.q_entries)):
         for st in copy_steps(entries):
             if isinstance(st, CopyRun):
-                body.append(f"{INDENT}for (i = {st.first}; i < {st.stop}; ++i) {arr}[{_offset(st.k0, 'i', st.first)}] = {which}[i][i];")
+                body.append(f"{INDENT}for (i = {st.first}; i < {st.stop}; ++i) {arr}[{plus('i', st.k0 - st.first)}] = {which}[i][i];")
             else:
                 k, r, c = st
                 body.append(f"{INDENT}{arr}[{k}] = {which}[{r}][{c}];")
@@ -934,13 +928,13 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
             else:
                 lines += [f"{I2}const int r0 = pan_row[q0];",
                           f"{I2}for (l = 0; l < np; ++l) {{",
-                          f"{I3}const double d = f[{_offset(sg.f0, 'r0', a)} + l];",
+                          f"{I3}const double d = f[{plus('r0', sg.f0 - a)} + l];",
                           f"{I3}for (j = 0; j < N; ++j) FXP[l][j] = d * XP[l][j];",
                           f"{I2}}}"]
             if sg.q0 is not None:
                 qlines += [f"{I2}const int r0 = pan_row[q0];",
                            f"{I2}for (l = 0; l < np; ++l) {{",
-                           f"{I3}const double d = 0.5 * q[{_offset(sg.q0, 'r0', a)} + l];",
+                           f"{I3}const double d = 0.5 * q[{plus('r0', sg.q0 - a)} + l];",
                            f"{I3}FXP[l][r0 + l] += d;",
                            f"{I3}FXTP[l][r0 + l] += d;",
                            f"{I2}}}"]
@@ -988,7 +982,7 @@ def _panel_lines(m: CodeModel, plan) -> list[str]:
         if st.first in shared:
             continue
         if st.kind == "diag":
-            fxt.append(f"{I2}for (r = {st.first}; r < {st.stop}; ++r) FXTP[l][r] = f[{_offset(st.k0, 'r', st.first)}] * XP[l][r];")
+            fxt.append(f"{I2}for (r = {st.first}; r < {st.stop}; ++r) FXTP[l][r] = f[{plus('r', st.k0 - st.first)}] * XP[l][r];")
         elif st.kind == "zeros" and st.stop - st.first >= 3:
             fxt.append(f"{I2}for (r = {st.first}; r < {st.stop}; ++r) FXTP[l][r] = 0.0; /* no row in F */")
         elif st.kind == "zeros":

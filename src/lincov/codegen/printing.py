@@ -35,6 +35,11 @@ NO_VARIABLE = (
 _ALWAYS_ESCAPED = "%\\"
 
 
+def plus(base: str, d: int) -> str:
+    """``base + d`` as program text (C and Ada alike): ``base`` itself for d = 0."""
+    return base if d == 0 else f"{base} {'+' if d > 0 else '-'} {abs(d)}"
+
+
 def comment_text(text: str, reserved: str = "") -> str:
     """``text`` from a mission (names, descriptions, labels, file names) as the
     body of a one-line comment, for any target: printable ASCII (0x20-0x7E) is

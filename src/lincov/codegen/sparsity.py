@@ -281,7 +281,7 @@ def panel_plan(n: int, product, q_blocks, components, height: int | None = None)
         s = single(comp[0]) if len(comp) == 1 else None
         if s is not None:
             if pending:
-                prev, ps = pending[-1], single(pending[-1])
+                prev = pending[-1]
                 step = len(pending)
                 f0, q0 = single(pending[0])
                 if not (comp[0] == prev + 1 and (s[0] is None) == (f0 is None) and (s[1] is None) == (q0 is None)

@@ -119,14 +119,15 @@ class Dynamics:
         self.n = n
         fent = _entries(problem.F, n, "F")
         qent = _entries(problem.Q, n, "Q")
+        #: Q's entries (i, j) and (j, i) are the same expression, so the same number at every
+        #: stage: E + Q and every RK4 stage stay exactly symmetric (Propagator.rk4)
+        self.q_exactly_symmetric = True
         for (i, j), e in qent.items():
             other = qent.get((j, i))
             if other is None or (not e.free_symbols and not other.free_symbols
                                  and abs(float(e) - float(other)) > 1e-12 * max(abs(float(e)), abs(float(other)))):
                 raise ValueError(f"Q must be symmetric: entry ({i}, {j}) = {e} but ({j}, {i}) = {other or 0}")
-        #: Q's entries (i, j) and (j, i) are the same expression, so the same number at every
-        #: stage: E + Q and every RK4 stage stay exactly symmetric (Propagator.rk4)
-        self.q_exactly_symmetric = all(qent[j, i] == e for (i, j), e in qent.items())
+            self.q_exactly_symmetric = self.q_exactly_symmetric and other == e
         has_diag = {i for (i, j) in fent if i == j}
         units = [c for c in components(n, fent.keys()) if c.size > 1 or int(c[0]) in has_diag]
         comps = merge_neighbours(units, n)
